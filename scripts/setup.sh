@@ -11,8 +11,9 @@ have_deb() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok
 
 if command -v dpkg-query >/dev/null 2>&1; then
     # libusb for pymavlink's serial back-ends, libgomp1 and libgl1 for Open3D,
-    # mosquitto for the link tests (they start their own broker on loopback).
-    for pkg in libusb-1.0-0 libgomp1 libgl1 mosquitto python3-gi gir1.2-gst-rtsp-server-1.0 gir1.2-gst-plugins-base-1.0 gstreamer1.0-plugins-base gstreamer1.0-plugins-good python3-gst-1.0; do
+    # mosquitto for the link tests (they start their own broker on loopback),
+    # GStreamer for the RTSP camera test, Chromium to check `missionkit report` pages.
+    for pkg in libusb-1.0-0 libgomp1 libgl1 mosquitto python3-gi gir1.2-gst-rtsp-server-1.0 gir1.2-gst-plugins-base-1.0 gstreamer1.0-plugins-base gstreamer1.0-plugins-good python3-gst-1.0 chromium; do
         have_deb "$pkg" || need_apt+=("$pkg")
     done
     "$PY" -m venv --help >/dev/null 2>&1 || need_apt+=(python3-venv)
@@ -47,7 +48,7 @@ want=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
     echo "setup: installing missionkit and its extras into .venv"
     pip_quiet install -q --upgrade pip >/dev/null
-    pip_quiet install -q -e ".[perception,plots,liveview,dev]"
+    pip_quiet install -q -e ".[perception,plots,liveview,logs,cluster,dev]"
     # MAVProxy, a real ground station, for the MAVLink tests. Its declared
     # dependencies would replace the headless OpenCV with the GUI build and pull in
     # VTK; the console ground station needs only these.

@@ -187,7 +187,7 @@ def cmd_lowlevel_sim(args: argparse.Namespace) -> int:
             simulator,
             config,
             time_scale=args.time_scale,
-            balls=balls_from_objects(world.objects, world_path),
+            balls=balls_from_objects([o.model_dump() for o in world.objects], world_path),
             rng=np.random.default_rng([args.seed, 1]),  # sensors: apart from the boat's
         )
         emulator.start()

@@ -3,6 +3,8 @@
     runs/task1_path-0/
         timeseries.csv   one row per control tick, unit-suffixed columns (simlog.COLUMNS)
         summary.json     scores, outcome, seed, world, vessel, real-time factor
+        scene.json       what the scorers and the report need besides the time series:
+                         the balls, the planned paths, the hull, the files run
         trajectory.png, cross_track.png, thrusters.png, states.png
 """
 
@@ -10,15 +12,34 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from .simrun import SimRun
 
-__all__ = ["CSV_FILE", "SUMMARY_FILE", "write_run_folder"]
+__all__ = ["CSV_FILE", "SCENE_FILE", "SUMMARY_FILE", "scene", "write_run_folder"]
 
 CSV_FILE = "timeseries.csv"
 SUMMARY_FILE = "summary.json"
+SCENE_FILE = "scene.json"
+
+
+def scene(run: SimRun) -> dict[str, Any]:
+    """The ``scene.json`` content: balls, planned paths, hull and files of a run."""
+    return {
+        "mission": run.mission,
+        "world": run.world,
+        "vessel": run.vessel,
+        "seed": run.seed,
+        "files": dict(run.files),
+        "perception": run.perception,
+        "hull": {"length_m": run.hull_length_m, "beam_m": run.hull_beam_m},
+        "objects": [o.model_dump() for o in run.objects],
+        "paths": [
+            {"waypoints_m": [list(p) for p in wps], "victory_radius_m": r}
+            for wps, r in zip(run.paths, run.victory_radii_m, strict=True)
+        ],
+    }
 
 
 def write_run_folder(run: SimRun, out_dir: str | Path, plots: bool = True) -> list[Path]:
@@ -32,10 +53,11 @@ def write_run_folder(run: SimRun, out_dir: str | Path, plots: bool = True) -> li
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    written = [out / CSV_FILE, out / SUMMARY_FILE]
+    written = [out / CSV_FILE, out / SUMMARY_FILE, out / SCENE_FILE]
     run.log.write_csv(written[0])
     summary = run.summary()
     written[1].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    written[2].write_text(json.dumps(scene(run), indent=2) + "\n", encoding="utf-8")
     if plots:
         from .plots import write_plots
 

@@ -6,20 +6,26 @@
     assert run.completed and run.scores.mean_cross_track_m < 0.3
 
 Control runs at 10 Hz and physics at 20 Hz (the simulator's RK4 step). Each tick:
-``nav = sim.nav()``; the world model gets it (and the world file's objects as perfect
-tracks within 25 m); ``engine.tick(t)``; ``autopilot.step``; ``engine.feedback``; the
-command goes to the simulated low-level controller (``/Ctrl`` or ``/Diff``) and the
-simulator advances 0.1 s. The mission's ``start`` event is sent at t = 0. The run stops
-when the mission reaches a final state (or halts), at its time limit, or after
-``duration_s``. Only the real-time factor reads the wall clock.
+``nav = sim.nav()``; the world model gets it and the tracks of the world's perception
+model (:mod:`missionkit.runtime.simperception`: perfect tracks within 25 m by default,
+track-level noise, or the synthetic sensors through the real pipelines) for the run's
+balls (:func:`missionkit.sim.layout.resolve_objects`); ``engine.tick(t)``;
+``autopilot.step``; ``engine.feedback``; the command goes to the simulated low-level
+controller (``/Ctrl`` or ``/Diff``) and the simulator advances 0.1 s. The mission's
+``start`` event is sent at t = 0. The run stops when the mission reaches a final state
+(or halts), at its time limit, or after ``duration_s``. Only the real-time factor reads
+the wall clock.
+
+A ``recorder`` (:class:`RunRecorder`, e.g. the MCAP writer) sees every tick's inputs
+and decisions as a :class:`TickRecord`.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -27,31 +33,36 @@ from missionkit.engine.engine import Engine
 from missionkit.engine.registry import Registry
 from missionkit.engine.tree import EngineError
 from missionkit.engine.world import TrackedObject
-from missionkit.guidance.autopilot import Autopilot
+from missionkit.guidance.autopilot import Autopilot, AutopilotOutput
 from missionkit.guidance.errors import GuidanceError
 from missionkit.guidance.mixing import CtrlCommand
 from missionkit.guidance.requests import FollowLegs
+from missionkit.guidance.state import NavState
 from missionkit.mission.model import Mission
+from missionkit.sim.layout import resolve_objects
 from missionkit.sim.lowlevel import ctrl_to_thrusters
 from missionkit.sim.params import VesselParams
 from missionkit.sim.simulator import SimulationError, Simulator
-from missionkit.sim.world import World
+from missionkit.sim.vessel import VesselState
+from missionkit.sim.world import World, WorldError, WorldObject
 
 from .metrics import TrackScores, score_track, true_cross_track
 from .simlog import INDEX, SimLog
+from .simperception import SimPerception, make_perception
 from .simsetup import (
     SimRunError,
     autopilot_for_vessel,
     load_mission,
     load_vessel_file,
     load_world_file,
-    world_tracks,
 )
 
 __all__ = [
     "CONTROL_DT_S",
     "DETECTION_RANGE_M",
+    "RunRecorder",
     "SimRun",
+    "TickRecord",
     "Transition",
     "run_simulation",
 ]
@@ -82,6 +93,46 @@ class Transition:
     label: str
 
 
+@dataclass(frozen=True, slots=True)
+class TickRecord:
+    """One control tick as a recorder sees it (inputs first, then decisions).
+
+    Attributes:
+        t_s: Simulated time.
+        nav: The INS solution the engine got (None before the first one).
+        tracks: The tracks the engine's world model got.
+        truth: True vessel state.
+        state: Active state after the tick.
+        request: Guidance request of the state's tree (None without a solution).
+        output: The autopilot's output, whose ``command`` went to the thrusters.
+        transitions: State changes made in this tick.
+        frames: Sensor outputs of the tick (``camera`` image, ``lidar`` points), if any.
+    """
+
+    t_s: float
+    nav: NavState | None
+    tracks: Sequence[TrackedObject]
+    truth: VesselState
+    state: str
+    request: object
+    output: AutopilotOutput | None
+    transitions: tuple[Transition, ...]
+    frames: Mapping[str, Any]
+
+
+class RunRecorder:
+    """Base of run recorders: override what you need (each default does nothing)."""
+
+    def begin(self, run: SimRun, mission: Mission) -> None:
+        """Called once before the first tick (``run`` holds the names and the balls)."""
+
+    def tick(self, record: TickRecord) -> None:
+        """Called after every control tick."""
+
+    def end(self, run: SimRun) -> None:
+        """Called once after the run is scored."""
+
+
 @dataclass
 class SimRun:
     """What a simulated run did.
@@ -102,6 +153,12 @@ class SimRun:
         final_state: Active state at the end.
         completed: Reached a final state without halt, abort, time or geofence limit.
         halted_reason: Why the engine halted, if it did.
+        objects: The balls of the run (hand-placed plus the layout's for this seed).
+        perception: The world's perception mode.
+        hull_length_m: Vessel length (scorers use the hull's footprint).
+        hull_beam_m: Vessel beam.
+        files: Mission, world and vessel files the run was started from (empty for
+            objects given in memory), so it can be re-run or replayed.
     """
 
     mission: str
@@ -119,6 +176,11 @@ class SimRun:
     final_state: str = ""
     completed: bool = False
     halted_reason: str = ""
+    objects: tuple[WorldObject, ...] = ()
+    perception: str = "perfect"
+    hull_length_m: float = 0.0
+    hull_beam_m: float = 0.0
+    files: dict[str, str] = field(default_factory=dict)
 
     @property
     def realtime_factor(self) -> float:
@@ -167,6 +229,7 @@ def run_simulation(
     on_progress: Callable[[float, float], None] | None = None,
     progress_every_s: float = 10.0,
     autopilot_overrides: Mapping[str, Any] | None = None,
+    recorder: RunRecorder | None = None,
 ) -> SimRun:
     """Run a mission closed loop in the simulator (see the module docstring).
 
@@ -183,6 +246,7 @@ def run_simulation(
         progress_every_s: Simulated time between progress calls.
         autopilot_overrides: :class:`AutopilotConfig` fields set on top of the
             mission's guidance (for tuning experiments).
+        recorder: Sees every tick (:class:`TickRecord`), e.g. the MCAP log writer.
 
     Returns:
         The :class:`SimRun`.
@@ -202,7 +266,12 @@ def run_simulation(
     if duration_s is None:
         limit = m.limits.time
         duration_s = limit + 10.0 if limit is not None else DEFAULT_MAX_DURATION_S
-    objects = world_tracks(w)
+    try:
+        objects = resolve_objects(w, m, seed)
+    except WorldError as exc:
+        raise SimRunError(str(exc)) from None
+    vessel_path = None if isinstance(vessel, VesselParams) else str(vessel)
+    perception = make_perception(w, objects, v, vessel_path, seed)
     try:
         engine = Engine(m, registry)
     except EngineError as exc:
@@ -211,10 +280,17 @@ def run_simulation(
     sim = Simulator(v, w, seed)
     n_ticks = round(duration_s / CONTROL_DT_S)
     log = SimLog(n_ticks + 1)
-    run = SimRun(m.name, w.name, v.name, seed, log)
+    run = SimRun(m.name, w.name, v.name, seed, log, objects=objects,
+                 perception=w.perception.mode, hull_length_m=v.length_m,
+                 hull_beam_m=v.beam_m)
+    for key, given in (("mission", mission), ("world", world), ("vessel", vessel)):
+        if isinstance(given, (str, Path)):
+            run.files[key] = str(given)
+    if recorder is not None:
+        recorder.begin(run, m)
     try:
-        _loop(engine, autopilot, sim, objects, run, n_ticks, on_transition, on_progress,
-              progress_every_s, duration_s)
+        _loop(engine, autopilot, sim, perception, run, n_ticks, on_transition, on_progress,
+              progress_every_s, duration_s, recorder)
     except (GuidanceError, SimulationError) as exc:
         t = log.column("t_s")[-1] if log.n else 0.0
         raise SimRunError(
@@ -222,6 +298,8 @@ def run_simulation(
             f"{engine.state}: {type(exc).__name__}: {exc}"
         ) from None
     _finish(run, engine)
+    if recorder is not None:
+        recorder.end(run)
     return run
 
 
@@ -229,13 +307,14 @@ def _loop(
     engine: Engine,
     autopilot: Autopilot,
     sim: Simulator,
-    objects: list[TrackedObject],
+    perception: SimPerception,
     run: SimRun,
     n_ticks: int,
     on_transition: Callable[[Transition], None] | None,
     on_progress: Callable[[float, float], None] | None,
     progress_every_s: float,
     duration_s: float,
+    recorder: RunRecorder | None,
 ) -> None:
     log = run.log
     world = engine.world
@@ -257,13 +336,8 @@ def _loop(
             world.update_nav(nav)
         st = vessel.state
         x, y, psi, u, vv, r = st.x_m, st.y_m, st.psi_rad, st.u_mps, st.v_mps, st.r_rps
-        if objects:
-            world.update_tracks(
-                [replace(o, last_detection_t_s=t) for o in objects
-                 if math.hypot(o.x_m - x, o.y_m - y) < DETECTION_RANGE_M]
-            )
-        else:
-            world.update_tracks(())
+        tracks = perception.tracks(t, st, nav)
+        world.update_tracks(tracks)
         if nav is None:
             # No INS solution yet (its latency): hold the thrusters at zero.
             res = None
@@ -272,13 +346,14 @@ def _loop(
             res = engine.tick(t)
             out = autopilot.step(nav, res.request, CONTROL_DT_S)
             engine.feedback(out)
+        new: tuple[Transition, ...] = ()
         if len(engine.trace) > n_trace:
-            for e in engine.trace[n_trace:]:
-                if e.kind in ("transition", "event"):
-                    tr = Transition(e.t_s, e.state, e.to, e.detail)
-                    run.transitions.append(tr)
-                    if on_transition is not None:
-                        on_transition(tr)
+            new = tuple(Transition(e.t_s, e.state, e.to, e.detail)
+                        for e in engine.trace[n_trace:] if e.kind in ("transition", "event"))
+            for tr in new:
+                run.transitions.append(tr)
+                if on_transition is not None:
+                    on_transition(tr)
             n_trace = len(engine.trace)
         if res is not None and res.request is not last_request:
             last_request = res.request
@@ -332,6 +407,10 @@ def _loop(
             cmd_speed, cmd_turn, cmd_left, cmd_right,
             st.n_left_radps, st.n_right_radps, cur_n, cur_e,
         ))  # fmt: skip
+        if recorder is not None:
+            recorder.tick(TickRecord(t, nav, tracks, st, engine.state,
+                                     res.request if res is not None else None, out, new,
+                                     perception.frames))
         if on_progress is not None and k % progress_every == 0:
             on_progress(t, duration_s)
         if engine.finished and (engine.halted_reason or engine.mission.states[engine.state].final):

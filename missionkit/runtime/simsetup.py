@@ -7,7 +7,7 @@ command line can print it without a traceback.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -20,7 +20,7 @@ from missionkit.guidance.errors import ControlError
 from missionkit.guidance.speed import SpeedTable
 from missionkit.mission.model import Mission
 from missionkit.sim.params import VesselError, VesselParams, load_vessel
-from missionkit.sim.world import World, WorldError, load_world
+from missionkit.sim.world import World, WorldError, WorldObject, load_world
 
 __all__ = [
     "SimRunError",
@@ -79,31 +79,14 @@ def autopilot_for_vessel(
     return Autopilot(config)
 
 
-def world_tracks(world: World) -> list[TrackedObject]:
-    """The world file's objects as tracks (ids from 1 in file order unless given).
-
-    Each object is a mapping with ``x_m`` and ``y_m`` (or ``x`` and ``y``), and
-    optionally ``id``, ``colour`` (or ``color``) and ``size_m``.
-
-    Raises:
-        SimRunError: An object lacks a position or has a bad field.
-    """
-    out = []
-    for i, obj in enumerate(world.objects):
-        try:
-            x = float(obj.get("x_m", obj.get("x")))  # type: ignore[arg-type]
-            y = float(obj.get("y_m", obj.get("y")))  # type: ignore[arg-type]
-            ident = int(obj.get("id", i + 1))
-            size = float(obj.get("size_m", 0.5))
-        except (TypeError, ValueError):
-            raise SimRunError(
-                f"world {world.name}: objects[{i}]: needs numeric x_m and y_m "
-                f"(and optional id, size_m), got {obj!r}"
-            ) from None
-        colour = obj.get("colour", obj.get("color"))
-        out.append(TrackedObject(ident, None if colour is None else str(colour), x, y,
-                                 sigma_m=0.05, size_m=size))
-    return out
+def world_tracks(world: World | Sequence[WorldObject]) -> list[TrackedObject]:
+    """Balls (a world's, ids filled in, or a resolved list) as perfect tracks."""
+    objects = world.numbered_objects() if isinstance(world, World) else tuple(world)
+    return [
+        TrackedObject(int(o.id if o.id is not None else i + 1), o.colour, o.x_m, o.y_m,
+                      sigma_m=0.05, size_m=o.size_m)
+        for i, o in enumerate(objects)
+    ]
 
 
 def load_world_file(world: str | Path | World) -> World:

@@ -1,4 +1,4 @@
-"""World files: the sea state, sensor settings and (later) objects of a simulated run.
+"""World files: the sea state, sensor settings, perception and balls of a simulated run.
 
 A world never holds the course (that is the mission's). Format::
 
@@ -9,7 +9,10 @@ A world never holds the course (that is the mission's). Format::
     wind: {speed_mps: 3, from_deg: 210, ...}
     waves: {roll_rms_deg: 2, ...}
     ins: {heading_sigma_deg: 0.5, latency_s: 0.05, ...}
-    objects: []               # balls and buoys, not yet simulated
+    perception: {mode: tracks, ...}  # how the boat perceives them (perception_config.py)
+    objects:                  # balls in the local frame (north x_m, east y_m)
+      - {id: 1, colour: yellow, x_m: 55, y_m: -18, size_m: 0.5, role: target}
+    layout: {generator: task3, ...}  # seeded random objects (sim/layout.py), added to objects
 
 Each section is merged field by field over the base sea state (or over the defaults,
 which are calm). Unknown keys, wrong types and out-of-range values are all reported,
@@ -21,12 +24,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pydantic import ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from missionkit.sim.perception_config import PerceptionSim
 from missionkit.sim.seastate import SEA_STATES, SeaState
 from missionkit.sim.yamlpos import format_validation_error, read_yaml
 
-__all__ = ["World", "WorldError", "load_world", "world_from_mapping"]
+__all__ = ["World", "WorldError", "WorldObject", "load_world", "world_from_mapping"]
 
 _SECTIONS = ("current", "wind", "waves", "ins")
 
@@ -35,20 +39,56 @@ class WorldError(ValueError):
     """A world file that cannot be read or does not validate."""
 
 
+class WorldObject(BaseModel):
+    """One ball in the water, in the local frame of the mission's origin.
+
+    Attributes:
+        id: Identifier (unique in the world); numbered from 1 in file order when absent.
+        colour: Colour name as the perception settings know it (``yellow``, ``black``...).
+        x_m: North position.
+        y_m: East position.
+        size_m: Diameter.
+        role: What the ball is for, read by the scorers: ``gate`` (start or end gate),
+            ``obstacle``, ``target`` (a ball to circle), ``hazard`` (a ball to avoid),
+            or None (scorers then go by colour).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    id: int | None = None
+    colour: str
+    x_m: float = Field(allow_inf_nan=False)
+    y_m: float = Field(allow_inf_nan=False)
+    size_m: float = Field(0.5, gt=0.0, le=10.0)
+    role: str | None = None
+
+
 class World(SeaState):
-    """A resolved world: a sea state plus a name, its base and objects.
+    """A resolved world: a sea state plus a name, its base, objects and perception.
 
     Attributes:
         name: World name.
         sea_state: Name of the base sea state, if any.
-        objects: Objects in the water (each a mapping; reserved for balls and buoys).
+        objects: Balls in the water, placed by hand.
+        perception: How the simulated boat perceives the objects.
+        layout: Settings of a seeded random layout (``generator`` plus its fields),
+            whose objects are added to ``objects`` for each seed; None for none.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     name: str = "world"
     sea_state: str | None = None
-    objects: tuple[dict[str, Any], ...] = ()
+    objects: tuple[WorldObject, ...] = ()
+    perception: PerceptionSim = PerceptionSim()
+    layout: dict[str, Any] | None = None
+
+    def numbered_objects(self) -> tuple[WorldObject, ...]:
+        """The objects with every missing ``id`` filled in (1, 2, ... in file order)."""
+        return tuple(
+            o if o.id is not None else o.model_copy(update={"id": i + 1})
+            for i, o in enumerate(self.objects)
+        )
 
 
 def world_from_mapping(data: Any, where: str = "<world>", node: Any = None) -> World:

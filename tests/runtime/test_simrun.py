@@ -128,15 +128,11 @@ def test_duration_limits_the_run() -> None:
 def test_world_objects_become_tracks(tmp_path: Path) -> None:
     path = tmp_path / "balls.yaml"
     path.write_text("sea_state: calm\nobjects:\n  - {colour: yellow, x_m: 10, y_m: 2}\n"
-                    "  - {id: 7, colour: red, x: 60, y: 0}\n")
+                    "  - {id: 7, colour: red, x_m: 60, y_m: 0}\n")
     tracks = world_tracks(load_world(path))
     assert [(t.id, t.colour, t.x_m, t.y_m) for t in tracks] == [
         (1, "yellow", 10.0, 2.0), (7, "red", 60.0, 0.0)
     ]
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("objects:\n  - {colour: yellow}\n")
-    with pytest.raises(SimRunError, match=r"objects\[0\]"):
-        world_tracks(load_world(bad))
 
 
 def test_bad_inputs_raise_sim_run_error(tmp_path: Path) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from missionkit.sim.seastate import SEA_STATES, SeaStateError, sea_state
-from missionkit.sim.world import WorldError, load_world
+from missionkit.sim.world import WorldError, WorldObject, load_world
 
 ROOT = Path(__file__).resolve().parents[2]
 NAMED = ("calm", "iivc", "current_0.3", "current_0.5", "gusty_5", "poor_heading")
@@ -55,10 +55,11 @@ def test_sections_override_the_base_field_by_field(tmp_path: Path) -> None:
 
 def test_no_base_means_calm_defaults(tmp_path: Path) -> None:
     path = tmp_path / "w.yaml"
-    path.write_text("wind: {speed_mps: 4}\nobjects:\n  - {kind: ball, colour: red}\n")
+    path.write_text("wind: {speed_mps: 4}\nobjects:\n  - {colour: red, x_m: 5, y_m: -2}\n")
     world = load_world(path)
     assert world.wind.speed_mps == 4.0 and world.current.speed_mps == 0.0
-    assert world.objects == ({"kind": "ball", "colour": "red"},)
+    assert world.objects == (WorldObject(colour="red", x_m=5.0, y_m=-2.0),)
+    assert world.numbered_objects()[0].id == 1 and world.perception.mode == "perfect"
 
 
 def test_unknown_keys_are_errors_with_name_and_position(tmp_path: Path) -> None:
@@ -88,6 +89,12 @@ def test_bad_sea_state_name_and_bad_objects(tmp_path: Path) -> None:
     path.write_text("objects: 3\n")
     with pytest.raises(WorldError, match=r"objects"):
         load_world(path)
+    path.write_text("objects:\n  - {colour: yellow}\n  - {colour: red, x_m: 1, y_m: 2, size: 1}\n")
+    with pytest.raises(WorldError) as info:
+        load_world(path)
+    text = str(info.value)
+    assert "bad.yaml:2:5: error [missing-field] objects.0.x_m" in text
+    assert "bad.yaml:3:35: error [unknown-field] objects.1.size" in text
     path.write_text("- 1\n- 2\n")
     with pytest.raises(WorldError, match=r"not-a-mapping"):
         load_world(path)

@@ -1,0 +1,60 @@
+"""How a simulated boat perceives the world's balls: the ``perception:`` section of a world.
+
+Three modes, from cheapest to most faithful:
+
+``perfect``
+    Every ball within ``range_m`` of the true position is a perfect, confirmed track.
+``tracks``
+    Track-level noise: each frame (``rate_hz``) every ball within range is detected
+    with ``detect_probability``, displaced by ``position_sigma_m``, its colour
+    swapped with ``colour_error_probability``; frames are dropped in bursts
+    (``dropout_fraction`` of them, bursts of ``dropout_burst_s`` on average); the
+    detections go through the real tracker.
+``sensors``
+    The synthetic camera and lidar render each frame and the real OpenCV and
+    Open3D pipelines, fusion and tracker turn them into tracks (the onboard chain).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = ["PerceptionSim"]
+
+
+class PerceptionSim(BaseModel):
+    """The ``perception:`` section of a world file.
+
+    Attributes:
+        mode: ``perfect``, ``tracks`` or ``sensors`` (see the module docstring).
+        range_m: Detection range of the ``perfect`` and ``tracks`` modes.
+        rate_hz: Detection frames per second (``tracks``).
+        detect_probability: Chance a ball in range is detected in one frame.
+        position_sigma_m: One-sigma position noise of a detection.
+        colour_error_probability: Chance a detection reports another ball colour.
+        false_alarms_per_frame: Mean number of spurious detections per frame.
+        dropout_fraction: Long-run fraction of frames lost (all sensors at once).
+        dropout_burst_s: Mean length of a burst of lost frames.
+        camera_fps: Camera frame rate (``sensors``).
+        lidar_hz: Lidar scan rate (``sensors``).
+        camera_width_px: Rendered image width (``sensors``).
+        camera_height_px: Rendered image height (``sensors``).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    mode: Literal["perfect", "tracks", "sensors"] = "perfect"
+    range_m: float = Field(25.0, gt=0.0, le=500.0)
+    rate_hz: float = Field(10.0, gt=0.0, le=100.0)
+    detect_probability: float = Field(1.0, ge=0.0, le=1.0)
+    position_sigma_m: float = Field(0.0, ge=0.0, le=20.0)
+    colour_error_probability: float = Field(0.0, ge=0.0, le=1.0)
+    false_alarms_per_frame: float = Field(0.0, ge=0.0, le=20.0)
+    dropout_fraction: float = Field(0.0, ge=0.0, lt=1.0)
+    dropout_burst_s: float = Field(2.0, gt=0.0, le=600.0)
+    camera_fps: float = Field(10.0, gt=0.0, le=60.0)
+    lidar_hz: float = Field(10.0, gt=0.0, le=40.0)
+    camera_width_px: int = Field(1280, ge=64, le=4096)
+    camera_height_px: int = Field(720, ge=48, le=4096)
