@@ -145,6 +145,10 @@ COMMAND_MODULES = (
     "missionkit.perception.detect_command",
     "missionkit.perception.calibrate_command",
     "missionkit.testing.test_command",
+    "missionkit.scoring.score_command",
+    "missionkit.runtime.campaign_command",
+    "missionkit.runtime.replay_command",
+    "missionkit.runtime.report_command",
 )
 
 
