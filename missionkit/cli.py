@@ -159,8 +159,8 @@ def _register_extra(sub: Any) -> None:
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
-            if exc.name == name:
-                continue
+            if exc.name is not None and (name + ".").startswith(exc.name + "."):
+                continue  # this command (or its package) is not installed
             raise
         module.register(sub)
 
