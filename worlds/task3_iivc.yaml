@@ -1,0 +1,61 @@
+# World 'task3_iivc': missions/task3_rescue.yaml (Fig. 16) at sea: 2-3 yellow and 2-3
+# black balls drawn for each seed in the mission's rescue area; noisy track-level
+# perception.
+# Format: docs/simulator.md. Sea: the IIVC-like sea of worlds/iivc.yaml (current flows
+# TOWARD, wind blows FROM, degrees clockwise from north). A world places only what is
+# perceived; the course is the mission's.
+name: task3_iivc
+sea_state: iivc
+description: 'Task 3: seeded yellow and black balls in the rescue area; IIVC-like sea, noisy tracks'
+current:
+  speed_mps: 0.1
+  toward_deg: 60.0
+  speed_sigma_mps: 0.02
+  direction_sigma_deg: 10.0
+  time_constant_s: 300.0
+wind:
+  speed_mps: 3.0
+  from_deg: 210.0
+  gust_sigma_mps: 0.6
+  gust_direction_sigma_deg: 10.0
+  gust_time_constant_s: 2.0
+waves:
+  roll_rms_deg: 2.0
+  pitch_rms_deg: 1.0
+  period_s: 3.0
+  components: 4
+ins:
+  rate_hz: 20.0
+  position_sigma_m: 0.02
+  velocity_sigma_mps: 0.02
+  heading_sigma_deg: 0.5
+  heading_bias_deg: 0.0
+  yaw_rate_sigma_dps: 0.1
+  attitude_sigma_deg: 0.1
+  latency_s: 0.05
+  dropout_rate_per_min: 0.0
+  dropout_duration_s: 2.0
+  dropouts: []
+objects: []
+perception:               # track-level noise through the real tracker
+  mode: tracks
+  range_m: 25.0
+  rate_hz: 10.0
+  detect_probability: 0.9
+  position_sigma_m: 0.3
+  colour_error_probability: 0.02
+  false_alarms_per_frame: 0.05
+  dropout_fraction: 0.05
+  dropout_burst_s: 1.0
+layout:                   # seeded per run (docs/simulator.md, Layouts); area from the mission
+  generator: task3
+  targets_min: 2          # yellow balls to circle
+  targets_max: 3
+  hazards_min: 2          # black balls to keep clear of
+  hazards_max: 3
+  hazard_colour: black
+  area_margin_m: 3.0
+  min_spacing_m: 8.0
+  orbit_margin_m: 2.0     # black ball >= orbit radius + clearance + this from a yellow one
+  start_clear_m: 10.0     # from the sweep's start corner
+  geofence_margin_m: 2.0
