@@ -8,6 +8,7 @@ import re
 import subprocess
 import sys
 import types
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -184,11 +185,13 @@ def test_errors_are_one_line_exit_2(task3: tuple[SimRun, Path], tmp_path: Path,
     assert "objects[1].x_m: expected a number" in _report_error(capsys, bad_scene)
 
 
+@dataclass(frozen=True)
 class _FakeScore:
-    task = "task3"
-    passed = False
-    figures = {"yellow_circled": 1, "yellow_total": 2, "min_black_clearance_m": 2.75}
-    failures = ("yellow ball 2 (id 2): not circled",)
+    task: str = "task3"
+    passed: bool = False
+    figures: dict[str, object] = field(default_factory=lambda: {
+        "yellow_circled": 1, "yellow_total": 2, "min_black_clearance_m": 2.75})
+    failures: tuple[str, ...] = ("yellow ball 2 (id 2): not circled",)
 
 
 def test_score_table_when_scoring_is_installed(task3: tuple[SimRun, Path], tmp_path: Path,
