@@ -1,0 +1,32 @@
+"""Competition scorers: judge a run from its log (the true track), the way the judges would.
+
+:func:`load_run` reads a run folder (or :func:`record_from_run` takes a run in memory)
+into a :class:`RunRecord`; :func:`score_run` picks the task's scorer and returns a
+:class:`TaskScore` (passed, a flat table of figures, the reasons for failing). The
+geometry (hull clearance, circles round a ball, gate crossings, sides of passing) is
+in :mod:`missionkit.scoring.geometry`. This package reads missions but never imports
+the engine or the runtime.
+"""
+
+from .common import TaskScore, score_generic
+from .record import Ball, RunRecord, ScoringError, load_run, record_from_run
+from .score import TASKS, score_run
+from .task1 import score_task1
+from .task2 import score_task2
+from .task3 import NEAR_MISS_M, score_task3
+
+__all__ = [
+    "NEAR_MISS_M",
+    "TASKS",
+    "Ball",
+    "RunRecord",
+    "ScoringError",
+    "TaskScore",
+    "load_run",
+    "record_from_run",
+    "score_generic",
+    "score_run",
+    "score_task1",
+    "score_task2",
+    "score_task3",
+]
