@@ -303,8 +303,10 @@ def _mask_runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def _state_colours(labels: Sequence[str], plt: Any) -> dict[str, Any]:
-    cmap = plt.get_cmap("tab10")
-    return {s: cmap(i % 10) for i, s in enumerate(labels) if s}
+    """A colour per state label: tab10 up to ten states, tab20 beyond (Task 2 has 12)."""
+    n = 10 if len(labels) <= 10 else 20
+    cmap = plt.get_cmap("tab10" if n == 10 else "tab20")
+    return {s: cmap(i % n) for i, s in enumerate(labels) if s}
 
 
 def _is_target(obj: Mapping[str, Any], any_role: bool) -> bool:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import csv
 import json
 import re
 import subprocess
@@ -241,3 +242,17 @@ def test_external_urls_finds_what_would_need_the_network() -> None:
         hp.png_data_uri(b"GIF89a")
     with pytest.raises(ValueError, match="row 0: 1 cells, the header has 2"):
         hp.table(["a", "b"], [[1]])
+
+
+def test_only_the_required_columns_still_report(task3: tuple[SimRun, Path],
+                                                tmp_path: Path) -> None:
+    src = _copy_folder(task3[1], tmp_path / "few")
+    with (src / "timeseries.csv").open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    keep = [rows[0].index(c) for c in rp.REQUIRED_COLUMNS]
+    with (src / "timeseries.csv").open("w", newline="") as fh:
+        csv.writer(fh).writerows([[r[i] for i in keep] for r in rows])
+    files = rp.write_report(src, score=False)
+    assert [p.name for p in files] == [*rp.FIGURE_FILES, rp.HTML_FILE]
+    assert rp.cross_track_stats(rp.load_run_folder(src))[2] == 0  # no mode column
+    assert hp.external_urls(files[-1].read_text()) == []
