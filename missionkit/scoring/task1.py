@@ -5,8 +5,8 @@ distance to the active line, samples within 5 m of a waypoint left out: the summ
 mean cross-track), ``straight_p95_m``, ``corner_overshoot_m``, ``max_cross_track_m``;
 ``waypoints_reached`` of ``waypoints_total`` in order (each waypoint of the followed
 path, in turn, came within its victory radius after the previous one did),
-``worst_waypoint_miss_m`` (the largest closest approach to a waypoint, searched in
-order); ``time_s``.
+``worst_waypoint_distance_m`` (the largest, over the waypoints, of the closest
+approach to each one, see :func:`waypoints_in_order`); ``time_s``.
 
 Passes when the mission completed and every waypoint was reached in order.
 """
@@ -29,26 +29,34 @@ __all__ = ["score_task1", "waypoints_in_order"]
 def waypoints_in_order(
     record: RunRecord, waypoints: tuple[tuple[float, float], ...], radius_m: float
 ) -> list[tuple[float, float]]:
-    """For each waypoint: (time reached, closest distance), searched after the previous.
+    """For each waypoint: (time reached in order, closest approach to it).
 
-    A waypoint is reached at the first tick, after the previous waypoint was reached,
-    within ``radius_m`` of it; a waypoint never reached gets time NaN and the search
-    for the next one goes on from the last one reached.
+    A waypoint is reached at the first tick, at or after the tick the previous waypoint
+    was reached, within ``radius_m`` of it; one never reached gets time NaN and the
+    search for the next goes on from the last one reached. The closest approach is the
+    smallest distance from the tick its search started to the tick the next waypoint
+    was reached (or the end of the run).
     """
-    out = []
+    n = len(record.t_s)
+    starts: list[int] = []
+    reached: list[int | None] = []
     start = 0
     for wx, wy in waypoints:
+        starts.append(start)
         d = np.hypot(record.x_m[start:] - wx, record.y_m[start:] - wy)
-        if d.size == 0:
-            out.append((math.nan, math.nan))
-            continue
         hits = np.flatnonzero(d <= radius_m)
         if hits.size:
-            k = start + int(hits[0])
-            out.append((float(record.t_s[k]), float(d[hits[0]])))
-            start = k
+            start += int(hits[0])
+            reached.append(start)
         else:
-            out.append((math.nan, float(d.min())))
+            reached.append(None)
+    out = []
+    for i, (wx, wy) in enumerate(waypoints):
+        later = [k for k in reached[i + 1 :] if k is not None]
+        end = max(later[0], starts[i]) + 1 if later else n
+        d = np.hypot(record.x_m[starts[i] : end] - wx, record.y_m[starts[i] : end] - wy)
+        k = reached[i]
+        out.append((float(record.t_s[k]) if k is not None else math.nan, float(d.min())))
     return out
 
 
@@ -80,7 +88,7 @@ def score_task1(record: RunRecord, mission: Mission | None = None) -> TaskScore:
             failures.append(f"waypoint {i} ({waypoints[i][0]:.1f}, {waypoints[i][1]:.1f}): not "
                             f"reached in order (closest {d:.2f} m, radius {radius:.1f} m)")
     n_reached = sum(t == t for t, _ in reached)
-    misses = [d for _, d in reached if d == d]
+    closest = [d for _, d in reached]
     figures: dict[str, Figure] = {
         "completed": record.completed,
         "mean_tracking_error_m": record.mean_cross_track_m,
@@ -89,7 +97,7 @@ def score_task1(record: RunRecord, mission: Mission | None = None) -> TaskScore:
         "max_cross_track_m": record.max_cross_track_m,
         "waypoints_reached": n_reached,
         "waypoints_total": len(waypoints),
-        "worst_waypoint_miss_m": max(misses) if misses else math.nan,
+        "worst_waypoint_distance_m": max(closest) if closest else math.nan,
         "time_s": record.duration_s,
     }
     passed = not failures
