@@ -224,7 +224,7 @@ def _task2(where: str, s: Task2Layout, mission: Mission, rng: np.random.Generato
         ]
 
     skew = math.radians(s.gate_skew_max_deg)
-    broken: Counter[str] = Counter()
+    tally = _Tally()
     for _ in range(s.max_tries):
         # Every try draws the same numbers in the same order, accepted or not.
         s1 = rng.uniform(s.start_gate_min_m, s.start_gate_max_m)
@@ -238,24 +238,23 @@ def _task2(where: str, s: Task2Layout, mission: Mission, rng: np.random.Generato
         lo, hi = s1 + s.gate_clearance_m, s2 - s.gate_clearance_m
         along = np.sort(rng.uniform(0.0, 1.0, count)) * max(hi - lo, 0.0) + lo
         offsets = rng.uniform(-s.obstacle_offset_max_m, s.obstacle_offset_max_m, count)
-        if hi < lo:
-            broken["gate_clearance_m"] += 1
+        if not tally.holds("gate_clearance_m", hi >= lo):
             continue
-        if count > 1 and float(np.min(np.diff(along))) < s.obstacle_spacing_min_m:
-            broken["obstacle_spacing_min_m"] += 1
+        if not tally.holds("obstacle_spacing_min_m", count < 2 or float(
+            np.min(np.diff(along))) >= s.obstacle_spacing_min_m
+        ):
             continue
         balls = gate(s1, *gate_draws[0])
         for d, o in zip(along, offsets, strict=True):
             p = at(float(d), float(o))
             balls.append(Ball(colour, _mm(p[0]), _mm(p[1]), "obstacle"))
         balls += gate(s2, *gate_draws[1])
-        if fence is not None and any(
-            _depth_inside((q.x_m, q.y_m), fence) < s.geofence_margin_m for q in balls
-        ):
-            broken["geofence_margin_m"] += 1
+        if fence is not None and not tally.holds("geofence_margin_m", all(
+            _depth_inside((q.x_m, q.y_m), fence) >= s.geofence_margin_m for q in balls
+        )):
             continue
         return balls
-    raise WorldError(_give_up(where, s.max_tries, broken, f"{count} obstacles and two gates"))
+    raise WorldError(tally.give_up(where, s.max_tries, f"{count} obstacles and two gates"))
 
 
 # --- task 3 --------------------------------------------------------------------
@@ -285,31 +284,28 @@ def _task3(where: str, s: Task3Layout, mission: Mission, placed: Sequence[WorldO
     # Restart the layout when one ball cannot be placed after this many candidates:
     # sequential placement can box itself in where a fresh start would not.
     per_ball = max(50, s.max_tries // 20)
-    broken: Counter[str] = Counter()
+    tally = _Tally()
     tries = 0
 
-    def rule_broken(colour: str, p: XY, balls: Sequence[Ball]) -> str | None:
-        if _depth_inside(p, area) < s.area_margin_m:
-            return "area_margin_m"
-        if math.dist(p, corner) < s.start_clear_m:
-            return "start_clear_m"
-        if any(math.dist(p, (q.x_m, q.y_m)) < s.min_spacing_m for q in balls):
-            return "min_spacing_m"
-        for q in balls:
-            d = math.dist(p, (q.x_m, q.y_m))
-            if colour == target_colour and q.colour in clear and (
-                d < radius + clear[q.colour] + s.orbit_margin_m
-            ):
-                return "orbit_margin_m"
-            if q.colour == target_colour and colour in clear and (
-                d < radius + clear[colour] + s.orbit_margin_m
-            ):
-                return "orbit_margin_m"
-        if fence is not None:
-            reach = radius if colour == target_colour else 0.0
-            if _depth_inside(p, fence) < s.geofence_margin_m + reach:
-                return "geofence_margin_m"
-        return None
+    def orbit_clear(colour: str, p: XY, q: Ball) -> bool:
+        d = math.dist(p, (q.x_m, q.y_m))
+        if colour == target_colour and q.colour in clear:
+            return d >= radius + clear[q.colour] + s.orbit_margin_m
+        if q.colour == target_colour and colour in clear:
+            return d >= radius + clear[colour] + s.orbit_margin_m
+        return True
+
+    def fits(colour: str, p: XY, balls: Sequence[Ball]) -> bool:
+        reach = radius if colour == target_colour else 0.0
+        return (
+            tally.holds("area_margin_m", _depth_inside(p, area) >= s.area_margin_m)
+            and tally.holds("start_clear_m", math.dist(p, corner) >= s.start_clear_m)
+            and tally.holds("min_spacing_m", all(
+                math.dist(p, (q.x_m, q.y_m)) >= s.min_spacing_m for q in balls))
+            and tally.holds("orbit_margin_m", all(orbit_clear(colour, p, q) for q in balls))
+            and (fence is None or tally.holds(
+                "geofence_margin_m", _depth_inside(p, fence) >= s.geofence_margin_m + reach))
+        )
 
     def place(colour: str, balls: list[Ball]) -> bool:
         nonlocal tries
@@ -318,12 +314,10 @@ def _task3(where: str, s: Task3Layout, mission: Mission, placed: Sequence[WorldO
                 return False
             tries += 1
             p = (_mm(rng.uniform(box[0], box[1])), _mm(rng.uniform(box[2], box[3])))
-            rule = rule_broken(colour, p, balls)
-            if rule is None:
+            if fits(colour, p, balls):
                 role = "target" if colour == target_colour else "hazard"
                 balls.append(Ball(colour, p[0], p[1], role))
                 return True
-            broken[rule] += 1
         return False
 
     while tries < s.max_tries:
@@ -331,14 +325,28 @@ def _task3(where: str, s: Task3Layout, mission: Mission, placed: Sequence[WorldO
         if all(place(colour, balls) for colour in wanted):
             return balls[len(fixed):]
     what = f"{n_targets} {target_colour} and {n_hazards} {s.hazard_colour} balls"
-    raise WorldError(_give_up(where, s.max_tries, broken, what))
+    raise WorldError(tally.give_up(where, s.max_tries, what))
 
 
-def _give_up(where: str, tries: int, broken: Counter[str], what: str) -> str:
-    if not broken:
-        return f"{where}: could not place {what} in {tries} tries"
-    rule, times = broken.most_common(1)[0]
-    return (
-        f"{where}.{rule}: could not place {what} in {tries} tries; the rule broken most "
-        f"often ({times} times) is {rule}"
-    )
+class _Tally:
+    """How often each rule was checked and broken, to name the one that blocks a layout."""
+
+    def __init__(self) -> None:
+        self.checked: Counter[str] = Counter()
+        self.broken: Counter[str] = Counter()
+
+    def holds(self, rule: str, ok: bool) -> bool:
+        self.checked[rule] += 1
+        if not ok:
+            self.broken[rule] += 1
+        return ok
+
+    def give_up(self, where: str, tries: int, what: str) -> str:
+        """The error: the rule broken by the largest share of the draws that reached it."""
+        if not self.broken:
+            return f"{where}: could not place {what} in {tries} tries"
+        rule = max(self.broken, key=lambda r: (self.broken[r] / self.checked[r], self.broken[r]))
+        return (
+            f"{where}.{rule}: could not place {what} in {tries} tries; {rule} rejected "
+            f"{self.broken[rule]} of the {self.checked[rule]} draws it was checked on"
+        )
