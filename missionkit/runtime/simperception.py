@@ -1,10 +1,16 @@
 """What the simulated boat perceives: the world's balls turned into tracks each tick.
 
 :func:`make_perception` builds the model a world's ``perception:`` section asks for
-(:mod:`missionkit.sim.perception_config`). The closed loop
-(:func:`~missionkit.runtime.simrun.run_simulation`) calls
-:meth:`SimPerception.tracks` once per control tick with the true vessel state and the
-INS solution; the model returns the tracks the engine's world model gets.
+(:mod:`missionkit.sim.perception_config`): :class:`PerfectPerception`,
+:class:`TrackLevelPerception` (noisy detections through the real tracker) or
+:class:`~missionkit.runtime.simsensors.SensorPerception` (synthetic camera and lidar
+through the onboard pipelines). The closed loop
+(:func:`~missionkit.runtime.simrun.run_simulation`) calls :meth:`SimPerception.tracks`
+once per control tick with the true vessel state and the INS solution; the model
+returns the tracks the engine's world model gets. Frames are lost in bursts by
+:class:`BurstDropout`, a two-state (Gilbert-Elliott) Markov chain. Every random
+stream is ``numpy.random.default_rng([seed, salt])`` with a fixed salt per stream, so
+a seed gives the same detections whatever the sea does. See docs/sim-perception.md.
 """
 
 from __future__ import annotations
@@ -12,15 +18,37 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from pathlib import Path
 from typing import Any, Protocol
 
+import numpy as np
+
 from missionkit.guidance.state import NavState
+from missionkit.perception.fusion import LocalDetection
+from missionkit.perception.tracking import Tracker
 from missionkit.perception.types import TrackedObject
 from missionkit.sim.params import VesselParams
+from missionkit.sim.perception_config import PerceptionSim
 from missionkit.sim.vessel import VesselState
 from missionkit.sim.world import World, WorldObject
 
-__all__ = ["PerfectPerception", "SimPerception", "make_perception"]
+from .simsetup import SimRunError
+
+__all__ = [
+    "DETECTION_SALT",
+    "DROPOUT_SALT",
+    "BurstDropout",
+    "PerfectPerception",
+    "SimPerception",
+    "TrackLevelPerception",
+    "make_perception",
+]
+
+#: Salt of the detection stream (noise, misses, colours, false alarms, sensor noise).
+DETECTION_SALT = 0x7E1C_0007
+#: Salt of the dropout chain's stream.
+DROPOUT_SALT = 0x7E1C_D0D0
+_EPS_S = 1e-6  # a frame is due when t >= next_t - this (float sums of 0.1 s steps)
 
 
 class SimPerception(Protocol):
@@ -59,6 +87,177 @@ class PerfectPerception:
                 if math.hypot(o.x_m - x, o.y_m - y) < r]
 
 
+class BurstDropout:
+    """Frames lost in bursts: a two-state (Gilbert-Elliott) Markov chain, one step a frame.
+
+    In the good state no frame is lost, in the bad state every one is. The chain
+    leaves the bad state with ``p_bg = 1 / L`` per step (bursts are geometric with a
+    mean of ``L = burst_s / step_s`` steps, at least 1) and enters it with
+    ``p_gb = f p_bg / (1 - f)``, so the stationary share of lost frames is ``f``. The
+    first state is drawn from the stationary distribution.
+
+    Args:
+        fraction: Long-run share of lost frames ``f`` in [0, 1).
+        burst_s: Mean burst length.
+        step_s: Time between two steps (one frame of the fastest source).
+        rng: The chain's own random stream.
+
+    Attributes:
+        n_steps: Steps taken so far.
+        n_lost: Steps in the bad state.
+        bursts: Lengths (in steps) of the bursts that have ended.
+    """
+
+    def __init__(self, fraction: float, burst_s: float, step_s: float,
+                 rng: np.random.Generator) -> None:
+        if not 0.0 <= fraction < 1.0:
+            raise ValueError(f"BurstDropout: fraction must be in [0, 1), got {fraction}")
+        if not (burst_s > 0.0 and step_s > 0.0):
+            raise ValueError(f"BurstDropout: burst_s ({burst_s}) and step_s ({step_s}) must "
+                             "be > 0")
+        self.fraction = fraction
+        self.step_s = step_s
+        self.p_bad_to_good = min(1.0, step_s / burst_s)
+        self.p_good_to_bad = fraction * self.p_bad_to_good / (1.0 - fraction)
+        if self.p_good_to_bad > 1.0:
+            raise ValueError(f"BurstDropout: a loss fraction of {fraction} needs bursts of "
+                             f"more than {burst_s} s at one step per {step_s} s")
+        self._rng = rng
+        self._bad = fraction > 0.0 and bool(rng.random() < fraction)
+        self._run = 0
+        self._next_step = 0
+        self.n_steps = 0
+        self.n_lost = 0
+        self.bursts: list[int] = []
+
+    def _step(self) -> None:
+        if self.fraction > 0.0:
+            u = float(self._rng.random())
+            if self._bad:
+                if u < self.p_bad_to_good:
+                    self._bad = False
+                    self.bursts.append(self._run)
+                    self._run = 0
+            elif u < self.p_good_to_bad:
+                self._bad = True
+        self.n_steps += 1
+        if self._bad:
+            self.n_lost += 1
+            self._run += 1
+
+    def lost(self, t_s: float) -> bool:
+        """Advance the chain to ``t_s`` (never back) and say whether a frame then is lost."""
+        target = math.floor(t_s / self.step_s + 1e-6)
+        while self._next_step <= target:
+            self._step()
+            self._next_step += 1
+        return self._bad
+
+
+def _colours(objects: Sequence[WorldObject]) -> list[str]:
+    """The world's ball colours, each once, in first-seen order."""
+    return list(dict.fromkeys(o.colour for o in objects))
+
+
+class TrackLevelPerception:
+    """Noisy detections of the world's balls, frame by frame, through the real tracker.
+
+    Per frame (``rate_hz`` on the sim clock, lost in bursts by :class:`BurstDropout`):
+    each ball within ``range_m`` of the true position is detected with
+    ``detect_probability``, displaced by N(0, ``position_sigma_m``) per axis and its
+    colour swapped with ``colour_error_probability`` for another of the world's
+    colours; a Poisson number (mean ``false_alarms_per_frame``) of spurious detections
+    falls uniformly in the disc of ``range_m``. They go to a default
+    :class:`~missionkit.perception.tracking.Tracker` as ``"fused"`` detections; like
+    the onboard loop, the tracker is updated at every call (empty between frames).
+
+    Args:
+        objects: The run's balls.
+        config: The world's ``perception`` section.
+        seed: The run's seed.
+
+    Attributes:
+        frames: Always empty (nothing is rendered).
+        tracker: The tracker.
+        dropout: The dropout chain.
+        last_detections: Detections of the frames of the last call.
+        n_frames: Frames due so far (lost ones included).
+    """
+
+    def __init__(self, objects: Sequence[WorldObject], config: PerceptionSim,
+                 seed: int) -> None:
+        self.config = config
+        self._balls = np.array([[o.x_m, o.y_m, o.size_m] for o in objects], float).reshape(-1, 3)
+        self._ball_colours = [o.colour for o in objects]
+        self._palette = _colours(objects) or ["unknown"]
+        self._rng = np.random.default_rng([seed, DETECTION_SALT])
+        self._period_s = 1.0 / config.rate_hz
+        self.dropout = BurstDropout(config.dropout_fraction, config.dropout_burst_s,
+                                    self._period_s,
+                                    np.random.default_rng([seed, DROPOUT_SALT]))
+        self.tracker = Tracker()
+        self.frames: dict[str, Any] = {}
+        self.last_detections: list[LocalDetection] = []
+        self.n_frames = 0
+        self._next_t_s = 0.0
+
+    def _frame(self, t_s: float, x_m: float, y_m: float) -> list[LocalDetection]:
+        cfg, rng = self.config, self._rng
+        out: list[LocalDetection] = []
+        sigma = max(cfg.position_sigma_m, 0.02)
+        balls = self._balls
+        n = balls.shape[0]
+        # A fixed number of draws per ball and frame: a ball's noise does not depend on
+        # which other balls happen to be in range.
+        draws = rng.random((n, 3))
+        noise = rng.standard_normal((n, 2))
+        in_range = np.hypot(balls[:, 0] - x_m, balls[:, 1] - y_m) < cfg.range_m
+        for k in np.flatnonzero(in_range & (draws[:, 0] < cfg.detect_probability)):
+            colour = self._ball_colours[k]
+            if draws[k, 1] < cfg.colour_error_probability:
+                others = [c for c in self._palette if c != colour]
+                if others:
+                    colour = others[min(int(draws[k, 2] * len(others)), len(others) - 1)]
+            out.append(LocalDetection(
+                t_s, "fused", colour,
+                float(balls[k, 0] + cfg.position_sigma_m * noise[k, 0]),
+                float(balls[k, 1] + cfg.position_sigma_m * noise[k, 1]),
+                sigma, float(balls[k, 2]), 1.0))
+        for _ in range(int(rng.poisson(cfg.false_alarms_per_frame))):
+            r = cfg.range_m * math.sqrt(float(rng.random()))
+            bearing = 2.0 * math.pi * float(rng.random())
+            colour = self._palette[int(rng.integers(len(self._palette)))]
+            out.append(LocalDetection(t_s, "fused", colour, x_m + r * math.cos(bearing),
+                                      y_m + r * math.sin(bearing), sigma, 0.5, 1.0))
+        return out
+
+    def tracks(self, t_s: float, truth: VesselState, nav: NavState | None
+               ) -> list[TrackedObject]:
+        detections: list[LocalDetection] = []
+        while self._next_t_s <= t_s + _EPS_S:
+            frame_t = self._next_t_s
+            self.n_frames += 1
+            self._next_t_s = self.n_frames * self._period_s
+            if not self.dropout.lost(frame_t):
+                detections.extend(self._frame(frame_t, truth.x_m, truth.y_m))
+        self.last_detections = detections
+        return self.tracker.update(detections, t_s)
+
+
+def _perception_file(vessel: VesselParams, vessel_path: str | None) -> Path:
+    """The file the vessel's perception settings come from (see :func:`make_perception`)."""
+    if vessel_path is not None:
+        return Path(vessel_path)
+    for base in (Path.cwd(), Path(__file__).resolve().parents[2]):
+        candidate = base / "vessels" / "perception" / f"{vessel.name}.yaml"
+        if candidate.is_file():
+            return candidate
+    raise SimRunError(
+        f"perception mode 'sensors': vessel {vessel.name!r} was given in memory and "
+        f"vessels/perception/{vessel.name}.yaml does not exist; pass the vessel file "
+        "(its perception settings give the camera and lidar mounting)")
+
+
 def make_perception(world: World, objects: Sequence[WorldObject], vessel: VesselParams,
                     vessel_path: str | None, seed: int) -> SimPerception:
     """The perception model of ``world.perception`` for one run.
@@ -69,8 +268,25 @@ def make_perception(world: World, objects: Sequence[WorldObject], vessel: Vessel
         vessel: The vessel (its sensor mounting, for ``sensors``).
         vessel_path: The vessel file, whose perception settings ``sensors`` reads.
         seed: The run's seed (the model derives its own random streams from it).
+
+    For ``sensors`` the perception settings come from ``vessel_path``
+    (:func:`missionkit.perception.config.load_perception`); a vessel given in memory
+    (``vessel_path`` None) uses ``vessels/perception/<vessel name>.yaml`` from the
+    working folder or the project's own.
+
+    Raises:
+        SimRunError: ``sensors`` without perception settings for the vessel, or with
+            settings or balls the synthetic sensors cannot use.
     """
     cfg = world.perception
     if cfg.mode == "perfect":
         return PerfectPerception(objects, cfg.range_m)
-    raise NotImplementedError(f"perception mode {cfg.mode!r} is not available yet")
+    if cfg.mode == "tracks":
+        return TrackLevelPerception(objects, cfg, seed)
+    from .simsensors import SensorPerception, SensorSetupError
+
+    path = _perception_file(vessel, vessel_path)
+    try:
+        return SensorPerception(objects, cfg, path, seed)
+    except SensorSetupError as exc:
+        raise SimRunError(f"world {world.name}: perception mode 'sensors': {exc}") from None

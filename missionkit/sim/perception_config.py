@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 __all__ = ["PerceptionSim"]
 
@@ -41,6 +41,10 @@ class PerceptionSim(BaseModel):
         lidar_hz: Lidar scan rate (``sensors``).
         camera_width_px: Rendered image width (``sensors``).
         camera_height_px: Rendered image height (``sensors``).
+
+    The dropout chain steps once per frame (``rate_hz`` in ``tracks``, the faster of
+    ``camera_fps`` and ``lidar_hz`` in ``sensors``); a burst lasts at least one frame,
+    so a loss fraction above one half needs bursts of several frames.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -58,3 +62,27 @@ class PerceptionSim(BaseModel):
     lidar_hz: float = Field(10.0, gt=0.0, le=40.0)
     camera_width_px: int = Field(1280, ge=64, le=4096)
     camera_height_px: int = Field(720, ge=48, le=4096)
+
+    @property
+    def frame_rate_hz(self) -> float:
+        """Steps per second of the dropout chain: one per frame of the fastest source."""
+        if self.mode == "sensors":
+            return max(self.camera_fps, self.lidar_hz)
+        return self.rate_hz
+
+    @model_validator(mode="after")
+    def _dropout_possible(self) -> PerceptionSim:
+        # Mean burst in frames L >= 1; the chain leaves the good state with
+        # p = f / (1 - f) / L per frame, which must not exceed 1.
+        f = self.dropout_fraction
+        if f > 0.0:
+            burst_frames = max(1.0, self.dropout_burst_s * self.frame_rate_hz)
+            if f / (1.0 - f) / burst_frames > 1.0:
+                need_s = f / (1.0 - f) / self.frame_rate_hz
+                raise ValueError(
+                    f"dropout_fraction {f} with bursts of {self.dropout_burst_s} s at "
+                    f"{self.frame_rate_hz:g} frames/s is impossible (the gaps between bursts "
+                    f"would be shorter than a frame): make dropout_burst_s at least "
+                    f"{need_s:.3g} s"
+                )
+        return self

@@ -194,7 +194,7 @@ class CameraRenderer:
         self.scene = scene if scene is not None else SceneConfig()
         self._rng = rng
         self._frame = np.zeros((camera.image_height, camera.image_width, 3), np.uint8)
-        self._noise: dict[float, NDArray[np.int16]] = {}
+        self._noise: dict[float, tuple[NDArray[np.uint8], NDArray[np.uint8]]] = {}
         self._distort_maps: tuple[NDArray[np.float32], NDArray[np.float32]] | None = None
         if camera.is_distorted:
             self._distort_maps = self._build_distortion_maps()
@@ -259,10 +259,10 @@ class CameraRenderer:
             out = np.asarray(cv2.remap(img, *self._distort_maps, cv2.INTER_LINEAR), np.uint8)
         if sc.brightness_gain != 1.0:
             out = np.asarray(cv2.convertScaleAbs(out, alpha=sc.brightness_gain), np.uint8)
+        if sc.noise_sigma > 0.0:
+            out = self._add_noise(out, sc.noise_sigma)  # a new array
         elif out is img:
             out = img.copy()
-        if sc.noise_sigma > 0.0:
-            out = self._add_noise(out, sc.noise_sigma)
         return RenderedFrame(out, tuple(truths))
 
     def _silhouette(self, centre_level: FloatArray, radius_m: float, rot: FloatArray,
@@ -274,11 +274,13 @@ class CameraRenderer:
             return None
         axis = rel_cam / dist
         half = math.asin(radius_m / dist)
-        e1 = np.cross(axis, [0.0, 1.0, 0.0])
-        if np.linalg.norm(e1) < 1e-9:
-            e1 = np.cross(axis, [1.0, 0.0, 0.0])
-        e1 /= np.linalg.norm(e1)
-        e2 = np.cross(axis, e1)
+        ax, ay, az = (float(c) for c in axis)
+        e1 = np.array([-az, 0.0, ax])  # axis x (0, 1, 0)
+        if ax * ax + az * az < 1e-18:
+            e1 = np.array([0.0, az, -ay])  # axis x (1, 0, 0)
+        e1 /= math.sqrt(float(e1 @ e1))
+        e2 = np.array([ay * e1[2] - az * e1[1], az * e1[0] - ax * e1[2],
+                       ax * e1[1] - ay * e1[0]])
         rays = math.cos(half) * axis + math.sin(half) * (
             self._circle[:, :1] * e1 + self._circle[:, 1:] * e2
         )
@@ -348,20 +350,35 @@ class CameraRenderer:
                 poly = np.array([[-1.0, v_left + a], [w, v_right + a],
                                  [w, v_right + b], [-1.0, v_left + b]])
                 cv2.fillPoly(img, [_fixed(poly)], colour, cv2.LINE_8, _SHIFT)
-        rng = self._rng
         centre_v = v0 + slope * (cam.cx - u0)
-        for _ in range(sc.wave_streaks):
-            depth = float(rng.uniform(0.0, 1.0)) ** 2 * (h - min(max(centre_v, 0.0), h))
-            u = float(rng.uniform(0.0, w))
-            v = v0 + slope * (u - u0) + 3.0 + depth
-            length = 4.0 + 60.0 * depth / h
-            base = _mix(sc.sea_horizon_bgr, sc.sea_near_bgr, min(1.0, depth / h + 0.2))
-            tone = float(rng.uniform(-14.0, 14.0))
-            colour = _mix(base, (255, 255, 255) if tone > 0 else (0, 0, 0), abs(tone) / 255.0)
-            ends = np.array([[u - length, v - slope * length], [u + length, v + slope * length]])
-            p0 = _fixed(ends)
-            cv2.line(img, tuple(p0[0, 0]), tuple(p0[1, 0]), colour, 1, cv2.LINE_AA, _SHIFT)
+        if sc.wave_streaks:
+            self._draw_streaks(img, sc, u0, v0, slope, centre_v)
         return centre_v
+
+    def _draw_streaks(self, img: NDArray[np.uint8], sc: SceneConfig, u0: float, v0: float,
+                      slope: float, centre_v: float) -> None:
+        """Faint wave lines on the sea, parallel to the horizon, longer nearer the boat.
+
+        One draw of three uniforms per streak (depth, column, tone), in that order:
+        the same numbers the generator would give one call at a time.
+        """
+        h, w = img.shape[:2]
+        draws = self._rng.random((sc.wave_streaks, 3))
+        depth = draws[:, 0] ** 2 * (h - min(max(centre_v, 0.0), h))
+        u = w * draws[:, 1]
+        tone = -14.0 + 28.0 * draws[:, 2]
+        v = v0 + slope * (u - u0) + 3.0 + depth
+        length = 4.0 + 60.0 * depth / h
+        t = np.minimum(1.0, depth / h + 0.2)[:, None]
+        near = np.asarray(sc.sea_horizon_bgr, float)
+        base = np.round(near + (np.asarray(sc.sea_near_bgr, float) - near) * t)
+        toward = np.where(tone[:, None] > 0, 255.0, 0.0)
+        colours = np.round(base + (toward - base) * (np.abs(tone) / 255.0)[:, None])
+        ends = np.round(np.stack([u - length, v - slope * length, u + length,
+                                  v + slope * length], axis=1) * _SCALE).astype(np.int64)
+        line, aa = cv2.line, cv2.LINE_AA
+        for (x0, y0, x1, y1), colour in zip(ends.tolist(), colours.tolist(), strict=True):
+            line(img, (x0, y0), (x1, y1), colour, 1, aa, _SHIFT)
 
     def _draw_glare(self, img: NDArray[np.uint8], sc: SceneConfig, horizon_v: float) -> None:
         h, w = img.shape[:2]
@@ -435,12 +452,21 @@ class CameraRenderer:
         roi[:] = (roi.astype(np.float32) * (1.0 - alpha) + tint * alpha).astype(np.uint8)
 
     def _add_noise(self, image: NDArray[np.uint8], sigma: float) -> NDArray[np.uint8]:
+        """A new image: ``image`` plus a shifted window of a fixed bank of rounded noise.
+
+        The signed bank is kept as its positive and negative parts in 8 bits: two
+        saturating 8-bit operations give exactly the clipped signed sum, several
+        times faster than one mixed 8/16-bit addition.
+        """
         h, w = image.shape[:2]
         pad = 32
         bank = self._noise.get(sigma)
         if bank is None:
-            bank = np.round(self._rng.normal(0.0, sigma, (h + pad, w + pad, 3))).astype(np.int16)
+            signed = np.round(self._rng.normal(0.0, sigma, (h + pad, w + pad, 3)))
+            bank = (np.clip(signed, 0, 255).astype(np.uint8),
+                    np.clip(-signed, 0, 255).astype(np.uint8))
             self._noise[sigma] = bank
         dy, dx = (int(v) for v in self._rng.integers(0, pad, 2))
-        noisy = cv2.add(image, bank[dy : dy + h, dx : dx + w], dtype=cv2.CV_8U)
+        up, down = bank[0][dy : dy + h, dx : dx + w], bank[1][dy : dy + h, dx : dx + w]
+        noisy = cv2.subtract(cv2.add(image, up), down)
         return np.asarray(noisy, np.uint8)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -206,6 +206,19 @@ class RenderedScan:
     t_s: float = 0.0
 
 
+@dataclass(frozen=True, slots=True)
+class _Grid:
+    """The rays of one full revolution, for one configuration."""
+
+    config: SyntheticLidarConfig
+    n_azimuth: int
+    step_rad: float
+    azimuth_rad: FloatArray
+    channel: NDArray[np.int64]
+    dirs_s: FloatArray
+    ray_time_s: FloatArray
+
+
 @dataclass(slots=True)
 class SyntheticLidar:
     """Vectorised ray caster for a rotating multi-channel lidar.
@@ -215,6 +228,7 @@ class SyntheticLidar:
     """
 
     config: SyntheticLidarConfig = field(default_factory=SyntheticLidarConfig)
+    _grid_cache: _Grid | None = field(default=None, init=False, repr=False, compare=False)
 
     def ray_grid(self) -> tuple[FloatArray, FloatArray]:
         """Elevation and azimuth of every firing, flattened channel-major.
@@ -248,12 +262,34 @@ class SyntheticLidar:
         Raises:
             SyntheticLidarError: If a pose value or a ball is not finite or valid.
         """
-        el, az = self.ray_grid()
-        channel = np.repeat(
-            np.arange(len(self.config.elevations_deg)), az.size // len(self.config.elevations_deg)
-        )
-        ray_time_s = az / (2.0 * math.pi * self.config.rate_hz)
-        return self.render_rays(pose, balls, rng, el, az, channel, t_s, ray_time_s=ray_time_s)
+        self._check(pose, balls)
+        grid = self._grid()
+        n_az, step = grid.n_azimuth, grid.step_rad
+        starts = np.arange(len(self.config.elevations_deg)) * n_az
+
+        def window(centre_rad: float, half_rad: float) -> NDArray[np.int64]:
+            # Firing k of every channel is at azimuth k * step: index the window directly.
+            if 2.0 * half_rad + step >= 2.0 * math.pi:
+                return np.arange(grid.azimuth_rad.size)
+            first = math.ceil((centre_rad - half_rad) / step)
+            last = math.floor((centre_rad + half_rad) / step)
+            ks = np.mod(np.arange(first, last + 1), n_az)
+            return np.add.outer(starts, ks).ravel()
+
+        return self._cast(pose, balls, rng, grid.dirs_s, grid.azimuth_rad, grid.channel, t_s,
+                          False, grid.ray_time_s, window)
+
+    @staticmethod
+    def _check(pose: LidarPose, balls: Sequence[BallTarget]) -> None:
+        values = (
+            pose.x_m, pose.y_m, pose.heading_rad, pose.roll_rad, pose.pitch_rad,
+            pose.u_mps, pose.v_mps, pose.yaw_rate_rps,
+        )  # fmt: skip
+        if not all(math.isfinite(v) for v in values):
+            raise SyntheticLidarError(f"pose: non-finite value in {pose}")
+        for i, ball in enumerate(balls):
+            if not (ball.diameter_m > 0.0 and math.isfinite(ball.x_m + ball.y_m)):
+                raise SyntheticLidarError(f"balls[{i}]: invalid ball {ball}")
 
     def render_rays(
         self,
@@ -288,68 +324,130 @@ class SyntheticLidar:
         Raises:
             SyntheticLidarError: If a pose value or a ball is not finite or valid.
         """
-        cfg = self.config
-        values = (
-            pose.x_m, pose.y_m, pose.heading_rad, pose.roll_rad, pose.pitch_rad,
-            pose.u_mps, pose.v_mps, pose.yaw_rate_rps,
-        )  # fmt: skip
-        if not all(math.isfinite(v) for v in values):
-            raise SyntheticLidarError(f"pose: non-finite value in {pose}")
-        for i, ball in enumerate(balls):
-            if not (ball.diameter_m > 0.0 and math.isfinite(ball.x_m + ball.y_m)):
-                raise SyntheticLidarError(f"balls[{i}]: invalid ball {ball}")
-
+        self._check(pose, balls)
         cos_el = np.cos(elevation_rad)
         dirs_s = np.stack(
             [cos_el * np.cos(azimuth_rad), cos_el * np.sin(azimuth_rad), -np.sin(elevation_rad)],
             axis=1,
         )
+        dt = None if ray_time_s is None else np.asarray(ray_time_s, dtype=float)
+        azimuth = np.asarray(azimuth_rad, dtype=float)
+
+        def window(centre_rad: float, half_rad: float) -> NDArray[np.int64]:
+            off = np.abs(np.mod(azimuth - centre_rad + math.pi, 2.0 * math.pi) - math.pi)
+            return np.flatnonzero(off <= half_rad)
+
+        return self._cast(pose, balls, rng, dirs_s, azimuth, channel, t_s, keep_misses, dt,
+                          window)
+
+    def _grid(self) -> _Grid:
+        """The full scan's rays, computed once per configuration."""
+        cfg = self.config
+        if self._grid_cache is None or self._grid_cache.config is not cfg:
+            el, az = self.ray_grid()
+            n_ch = len(cfg.elevations_deg)
+            cos_el = np.cos(el)
+            dirs = np.stack([cos_el * np.cos(az), cos_el * np.sin(az), -np.sin(el)], axis=1)
+            self._grid_cache = _Grid(
+                config=cfg, n_azimuth=az.size // n_ch, step_rad=math.radians(cfg.azimuth_step_deg),
+                azimuth_rad=az, channel=np.repeat(np.arange(n_ch), az.size // n_ch),
+                dirs_s=dirs, ray_time_s=az / (2.0 * math.pi * cfg.rate_hz),
+            )
+        return self._grid_cache
+
+    def _cast(
+        self,
+        pose: LidarPose,
+        balls: Sequence[BallTarget],
+        rng: np.random.Generator,
+        dirs_s: FloatArray,
+        azimuth_rad: FloatArray,
+        channel: NDArray[np.int64],
+        t_s: float,
+        keep_misses: bool,
+        ray_time_s: FloatArray | None,
+        window: Callable[[float, float], NDArray[np.int64]],
+    ) -> RenderedScan:
+        """Cast rays: the sea for every ray, each ball only on the rays near its bearing.
+
+        ``window(centre, half)`` gives the rays whose sensor azimuth is within ``half``
+        of ``centre``. A ray at azimuth ``a`` passes at least ``asin(cos(e) sin|a - b|)``
+        from a direction of azimuth ``b`` and elevation ``e``, so a ball of angular
+        radius ``alpha`` can only be hit within ``asin(sin(alpha) / cos(e))`` of its
+        bearing; the boat's motion during the sweep widens that. Random draws are the
+        same (three per ray) whichever rays meet a ball.
+        """
+        cfg = self.config
         # Level (yaw-free) frame first, then each ray's own heading.
         r_level = rotation_rpy(pose.roll_rad, pose.pitch_rad, 0.0)
-        r_mount = rotation_rpy(*cfg.mount_rpy_rad)
-        dirs_l = dirs_s @ (r_level @ r_mount).T
+        r_sensor = r_level @ rotation_rpy(*cfg.mount_rpy_rad)
         lever_l = r_level @ np.asarray(cfg.lever_arm_m, dtype=float)
         n = int(dirs_s.shape[0])
-        dt = np.zeros(n) if ray_time_s is None else np.asarray(ray_time_s, dtype=float)
-        heading = pose.heading_rad + pose.yaw_rate_rps * dt
-        ch, sh = np.cos(heading), np.sin(heading)
-        dirs_w = np.column_stack(
-            [
-                ch * dirs_l[:, 0] - sh * dirs_l[:, 1],
-                sh * dirs_l[:, 0] + ch * dirs_l[:, 1],
-                dirs_l[:, 2],
-            ]
-        )
-        # Reference point moves at constant body velocity in the start heading's axes.
-        c0, s0 = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
-        dx, dy = pose.u_mps * dt, pose.v_mps * dt
-        origin = np.column_stack(
-            [
-                pose.x_m + c0 * dx - s0 * dy + ch * lever_l[0] - sh * lever_l[1],
-                pose.y_m + s0 * dx + c0 * dy + sh * lever_l[0] + ch * lever_l[1],
-                np.full(n, lever_l[2] - cfg.reference_height_m),
-            ]
-        )
-
-        t_hit = np.full(n, np.inf)
-        # Water: each ray meets its own wave height (up is negative z).
+        origin_z = lever_l[2] - cfg.reference_height_m
+        # Water: each ray meets its own wave height (up is negative z); heading and
+        # position do not change where a ray meets a level sea.
         wave_z: FloatArray = -cfg.wave_sigma_m * rng.standard_normal(size=n)
-        down = dirs_w[:, 2] > 1e-9
+        dirs_z = dirs_s @ r_sensor[2]
+        down = dirs_z > 1e-9
         t_water = np.full(n, np.inf)
-        t_water[down] = (wave_z[down] - origin[down, 2]) / dirs_w[down, 2]
+        t_water[down] = (wave_z[down] - origin_z) / dirs_z[down]
         t_water[t_water > cfg.water_max_range_m] = np.inf
-        t_hit = np.minimum(t_hit, t_water)
+        t_hit = t_water.copy()
+
+        sweep_s = 1.0 / cfg.rate_hz if ray_time_s is None else float(np.max(ray_time_s, initial=0))
+        c0, s0 = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
+        sensor = np.array([pose.x_m + c0 * lever_l[0] - s0 * lever_l[1],
+                           pose.y_m + s0 * lever_l[0] + c0 * lever_l[1], origin_z])
+        # How far the sensor can move during the sweep (boat speed, lever arm swing).
+        shift_m = (math.hypot(pose.u_mps, pose.v_mps)
+                   + math.hypot(lever_l[0], lever_l[1]) * abs(pose.yaw_rate_rps)) * sweep_s
+        turn_rad = abs(pose.yaw_rate_rps) * sweep_s
+        sensor_to_world = rotation_rpy(0.0, 0.0, pose.heading_rad) @ r_sensor
         for ball in balls:
             radius = 0.5 * ball.diameter_m
             centre = np.array([ball.x_m, ball.y_m, -ball.centre_height_fraction * radius])
-            oc = origin - centre
+            rel = sensor_to_world.T @ (centre - sensor)
+            dist = float(np.linalg.norm(rel))
+            reach = radius + shift_m
+            if dist - reach > cfg.max_range_m + 6.0 * cfg.range_sigma_m + 0.1:
+                continue  # every return would be beyond the sensor's range
+            if dist <= reach * 1.001 + 1e-6:
+                rays = np.arange(n)
+            else:
+                cos_elev = math.hypot(rel[0], rel[1]) / dist
+                ratio = (reach / dist) / max(cos_elev, 1e-9)
+                if ratio >= 1.0:
+                    rays = np.arange(n)
+                else:
+                    half = math.asin(ratio) + turn_rad + 1e-6
+                    rays = window(math.atan2(rel[1], rel[0]), half)
+            if rays.size == 0:
+                continue
+            d_l = dirs_s[rays] @ r_sensor.T
+            if ray_time_s is None:
+                ch = np.full(rays.size, c0)
+                sh = np.full(rays.size, s0)
+                dx = dy = np.zeros(rays.size)
+            else:
+                dt = ray_time_s[rays]
+                heading = pose.heading_rad + pose.yaw_rate_rps * dt
+                ch, sh = np.cos(heading), np.sin(heading)
+                dx, dy = pose.u_mps * dt, pose.v_mps * dt
+            dirs_w = np.column_stack([ch * d_l[:, 0] - sh * d_l[:, 1],
+                                      sh * d_l[:, 0] + ch * d_l[:, 1], d_l[:, 2]])
+            # Reference point moves at constant body velocity in the start heading's axes.
+            oc = np.column_stack([
+                pose.x_m + c0 * dx - s0 * dy + ch * lever_l[0] - sh * lever_l[1] - centre[0],
+                pose.y_m + s0 * dx + c0 * dy + sh * lever_l[0] + ch * lever_l[1] - centre[1],
+                np.full(rays.size, origin_z - centre[2]),
+            ])
             b = np.einsum("ij,ij->i", dirs_w, oc)
             disc = b * b - (np.einsum("ij,ij->i", oc, oc) - radius * radius)
             hit = disc >= 0.0
-            t_ball = np.full(n, np.inf)
+            t_ball = np.full(rays.size, np.inf)
             t_ball[hit] = -b[hit] - np.sqrt(disc[hit])
             t_ball[t_ball <= 0.0] = np.inf
-            t_hit = np.minimum(t_hit, t_ball)
+            t_hit[rays] = np.minimum(t_hit[rays], t_ball)
         is_water = np.isfinite(t_water) & (t_water <= t_hit)
 
         measured = t_hit + cfg.range_sigma_m * rng.standard_normal(n)
