@@ -533,26 +533,41 @@ def _speed(run: RunFolder, plt: Any, out: Path) -> None:
 # ---------------------------------------------------------------------------- score
 
 
-def _load_mission(run: RunFolder) -> Any:
-    """The run's mission (``scene.json`` files.mission), or None when it cannot be loaded."""
-    files = run.scene.get("files")
-    name = files.get("mission") if isinstance(files, dict) else None
-    if not isinstance(name, str) or not Path(name).is_file():
-        return None
+def _load_mission(run: RunFolder, mission_file: str | Path | None) -> tuple[Any, str]:
+    """The mission to score against, and a note saying which (or why none).
+
+    ``mission_file`` when given, else ``scene.json``'s ``files.mission``.
+    """
+    name: object = mission_file
+    if name is None:
+        files = run.scene.get("files")
+        name = files.get("mission") if isinstance(files, dict) else None
+    if not isinstance(name, str | Path) or not str(name):
+        return None, "no mission file in scene.json: scored without the mission"
+    if not Path(name).is_file():
+        return None, f"mission file {name} not found: scored without the mission"
     try:
         from missionkit.engine.registry import Registry
         from missionkit.mission.validate import validate_file
 
-        return validate_file(name, Registry.discover()).mission
-    except Exception:  # the score goes on without the mission's expectations
-        return None
+        mission = validate_file(name, Registry.discover()).mission
+    except Exception as exc:  # the score goes on without the mission's expectations
+        return None, f"mission file {name} cannot be read ({exc}): scored without it"
+    if mission is None:
+        return None, f"mission file {name} has errors: scored without the mission"
+    return mission, f"scored against the mission file {name}"
 
 
-def score_view(run: RunFolder) -> ScoreView:
+def score_view(run: RunFolder, mission_file: str | Path | None = None) -> ScoreView:
     """The competition score by :mod:`missionkit.scoring` when it is installed.
 
-    Calls ``missionkit.scoring.load_run(folder)`` and ``score_run(record, mission)``;
-    any failure there becomes a note on the page, never an error of the report.
+    Calls ``missionkit.scoring.load_run(folder)`` and ``score_run(record, mission)``
+    (``score_run(record)`` when the mission cannot be loaded); any failure there
+    becomes a note on the page, never an error of the report.
+
+    Args:
+        run: The run folder.
+        mission_file: Mission to score against (default: ``scene.json``'s).
     """
     try:
         scoring = importlib.import_module("missionkit.scoring")
@@ -568,13 +583,13 @@ def score_view(run: RunFolder) -> ScoreView:
         return ScoreView(False, note="missionkit.scoring has no load_run/score_run")
     try:
         record = load_run(run.path)
-        mission = _load_mission(run)
+        mission, note = _load_mission(run, mission_file)
         score = score_run(record, mission) if mission is not None else score_run(record)
         figures = dict(getattr(score, "figures", {}) or {})
         failures = tuple(str(f) for f in (getattr(score, "failures", ()) or ()))
         return ScoreView(True, task=str(getattr(score, "task", "")),
                          passed=bool(getattr(score, "passed", False)), figures=figures,
-                         failures=failures)
+                         failures=failures, note=note)
     except Exception as exc:  # shown on the page: the figures are still worth having
         return ScoreView(False, note=f"not scored: {type(exc).__name__}: {exc}")
 
@@ -626,6 +641,8 @@ def _score_html(score: ScoreView) -> str:
     verdict = "pass" if score.passed else "fail"
     out += (f'<p>Scorer <b>{hp.escape(score.task or "?")}</b>: '
             f'<span class="{verdict}">{verdict.upper()}</span></p>\n')
+    if score.note:
+        out += hp.paragraph(score.note[:1].upper() + score.note[1:] + ".", "note")
     out += hp.key_value_table(score.figures.items(), caption="Figures")
     if score.failures:
         out += hp.table(["failure"], [[f] for f in score.failures], caption="Failures",
@@ -670,6 +687,7 @@ def write_report(
     *,
     circle_radius_m: float = CIRCLE_RADIUS_M,
     score: bool = True,
+    mission_file: str | Path | None = None,
 ) -> list[Path]:
     """Write the figures and ``report.html`` of a run folder.
 
@@ -678,6 +696,8 @@ def write_report(
         out_dir: Where to write (default ``run_dir/report``).
         circle_radius_m: Radius drawn dashed around target balls (0: none).
         score: Try :mod:`missionkit.scoring` for a score table.
+        mission_file: Mission the score is computed against (default: the run's, from
+            ``scene.json``).
 
     Returns:
         The files written: the PNGs of :data:`FIGURE_FILES`, then ``report.html``.
@@ -699,7 +719,8 @@ def write_report(
     _cross_track(run, plt, images[1])
     _states(run, plt, images[2])
     _speed(run, plt, images[3])
-    view = score_view(run) if score else ScoreView(False, note="scoring not asked for")
+    view = (score_view(run, mission_file) if score
+            else ScoreView(False, note="scoring not asked for"))
     page = _html(run, images, view)
     html_path = out / HTML_FILE
     html_path.write_text(page, encoding="utf-8")

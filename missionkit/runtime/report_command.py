@@ -29,6 +29,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--circle-radius", metavar="M", type=float, default=None,
                    help="radius drawn dashed around target balls, metres (default 10, "
                    "the paper's d_ball < 10 m; 0: none)")
+    p.add_argument("--mission", metavar="FILE", default=None,
+                   help="mission to score against (default: scene.json's files.mission)")
     p.add_argument("--no-score", action="store_true",
                    help="do not try missionkit.scoring for a score table")
     p.set_defaults(func=cmd_report)
@@ -44,7 +46,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         return 2
     try:
         files = write_report(args.run, args.out, circle_radius_m=radius,
-                             score=not args.no_score)
+                             score=not args.no_score, mission_file=args.mission)
     except ReportError as exc:
         print(f"missionkit report: {exc}", file=sys.stderr)
         return 2

@@ -79,6 +79,11 @@ def test_page_tables_summary_and_transitions(task3: tuple[SimRun, Path],
     trs = page.split('id="transitions"')[1]
     assert trs.count("<tr>") == len(run.transitions) + 1  # header + one row each
     assert "<td>d_ball &lt; 10 m</td>" in trs  # escaped trigger text
+    # missionkit.scoring (on main) judged the run against its mission.
+    score = page.split('id="score"')[1].split('id="figures"')[0]
+    assert '<b>task3</b>: <span class="pass">PASS</span>' in score
+    assert "Scored against the mission file" in score
+    assert "<td>yellow_circled</td><td class=\"num\">2</td>" in score
 
 
 def test_loaded_folder_matches_the_run_in_memory(task3: tuple[SimRun, Path]) -> None:
