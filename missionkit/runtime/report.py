@@ -248,7 +248,8 @@ def load_run_folder(folder: str | Path) -> RunFolder:
     """
     path = Path(folder)
     if not path.is_dir():
-        raise ReportError(f"{path}: no such run folder")
+        what = "not a folder" if path.exists() else "no such run folder"
+        raise ReportError(f"{path}: {what}")
     summary_path, scene_path = path / SUMMARY_FILE, path / SCENE_FILE
     summary = _read_json(summary_path)
     scene = _read_json(scene_path)
@@ -493,7 +494,7 @@ def _states(run: RunFolder, plt: Any, out: Path) -> None:
     if lost:
         ax.plot([], [], "o", ms=4, color="tab:red", label=f"lost ball location ({len(lost)})")
     ax.set_yticks(range(len(labels)), labels)
-    ax.set_ylim(-0.5, len(labels) - 0.5)
+    ax.set_ylim(-0.5, max(1, len(labels)) - 0.5)
     ax.set_xlim(0, max(1.0, float(step[-1])) * 1.01)
     ax.set_xlabel(f"time step (control tick, {dt:g} s)")
     ax.set_ylabel("state")
