@@ -9,7 +9,7 @@ the engine or the runtime.
 """
 
 from .common import TaskScore, score_generic
-from .record import Ball, RunRecord, ScoringError, load_run, record_from_run
+from .record import Ball, PlannedPath, RunRecord, ScoringError, load_run, record_from_run
 from .score import TASKS, score_run
 from .task1 import score_task1
 from .task2 import score_task2
@@ -19,6 +19,7 @@ __all__ = [
     "NEAR_MISS_M",
     "TASKS",
     "Ball",
+    "PlannedPath",
     "RunRecord",
     "ScoringError",
     "TaskScore",
