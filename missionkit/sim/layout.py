@@ -191,15 +191,16 @@ def _task2(where: str, s: Task2Layout, mission: Mission, rng: np.random.Generato
     if gates:
         lo_w, hi_w = float(gates[0].min_width), float(gates[0].max_width)
         if s.gate_width_min_m < lo_w or s.gate_width_max_m > hi_w:
+            field = "gate_width_min_m" if s.gate_width_min_m < lo_w else "gate_width_max_m"
             raise WorldError(
-                f"{where}.gate_width_max_m: gates of {s.gate_width_min_m:g}-"
+                f"{where}.{field}: gates of {s.gate_width_min_m:g}-"
                 f"{s.gate_width_max_m:g} m, but the mission's gate_center takes "
                 f"{lo_w:g}-{hi_w:g} m"
             )
-    if s.gate_offset_max_m >= half:
+    if s.gate_offset_max_m >= half * math.cos(math.radians(s.gate_skew_max_deg)):
         raise WorldError(
             f"{where}.gate_offset_max_m: {s.gate_offset_max_m:g} m would put line A-B "
-            f"outside a {s.gate_width_min_m:g} m gate"
+            f"outside a {s.gate_width_min_m:g} m gate skewed {s.gate_skew_max_deg:g} deg"
         )
     needed = (s.start_gate_min_m + s.end_gate_min_m + 2 * s.gate_clearance_m
               + max(count - 1, 0) * s.obstacle_spacing_min_m)

@@ -234,6 +234,7 @@ def test_a_negative_seed_is_an_error(missions: dict[str, Mission]) -> None:
         ("task2", {"gate_width_min_m": 4.0, "gate_width_max_m": 6.0}, "gate_width_min_m"),
         ("task2", {"gate_width_min_m": 10.0, "gate_width_max_m": 25.0}, "gate_width_max_m"),
         ("task2", {"gate_offset_max_m": 3.0}, "gate_offset_max_m"),
+        ("task2", {"gate_offset_max_m": 2.0, "gate_skew_max_deg": 60.0}, "gate_offset_max_m"),
     ],
 )
 def test_impossible_rules_name_the_rule(
