@@ -195,7 +195,7 @@ class TrackLevelPerception:
         self.dropout = BurstDropout(config.dropout_fraction, config.dropout_burst_s,
                                     self._period_s,
                                     np.random.default_rng([seed, DROPOUT_SALT]))
-        self.tracker = Tracker()
+        self.tracker = Tracker(config.tracker_config())
         self.frames: dict[str, Any] = {}
         self.last_detections: list[LocalDetection] = []
         self.n_frames = 0

@@ -118,7 +118,7 @@ class SensorPerception:
         self.pipeline = LidarPipeline(lid)
         self._lidar_rng = np.random.default_rng([seed, DETECTION_SALT, 2])
         self.fusion = FusionConfig()
-        self.tracker = Tracker()
+        self.tracker = Tracker(config.tracker_config())
         self._cam_period_s = 1.0 / config.camera_fps
         self._lidar_period_s = 1.0 / config.lidar_hz
         self.dropout = BurstDropout(config.dropout_fraction, config.dropout_burst_s,

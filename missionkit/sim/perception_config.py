@@ -17,9 +17,12 @@ Three modes, from cheapest to most faithful:
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+if TYPE_CHECKING:
+    from missionkit.perception.tracking import TrackerConfig
 
 __all__ = ["PerceptionSim"]
 
@@ -41,6 +44,10 @@ class PerceptionSim(BaseModel):
         lidar_hz: Lidar scan rate (``sensors``).
         camera_width_px: Rendered image width (``sensors``).
         camera_height_px: Rendered image height (``sensors``).
+        track_hold_s: How long the tracker keeps a confirmed track without a detection
+            (``tracks`` and ``sensors``); None keeps the tracker's default (5 s). The
+            engine keys a rescued ball by its track id, so a ball that leaves the
+            range for longer than this comes back as a new ball (docs/sim-perception.md).
 
     The dropout chain steps once per frame (``rate_hz`` in ``tracks``, the faster of
     ``camera_fps`` and ``lidar_hz`` in ``sensors``); a burst lasts at least one frame,
@@ -62,6 +69,15 @@ class PerceptionSim(BaseModel):
     lidar_hz: float = Field(10.0, gt=0.0, le=40.0)
     camera_width_px: int = Field(1280, ge=64, le=4096)
     camera_height_px: int = Field(720, ge=48, le=4096)
+    track_hold_s: float | None = Field(None, ge=2.0, le=86400.0)
+
+    def tracker_config(self) -> TrackerConfig:
+        """The tracker's settings: the defaults, with ``track_hold_s`` if given."""
+        from missionkit.perception.tracking import TrackerConfig
+
+        if self.track_hold_s is None:
+            return TrackerConfig()
+        return TrackerConfig(hold_s=self.track_hold_s)
 
     @property
     def frame_rate_hz(self) -> float:

@@ -1,0 +1,126 @@
+"""The ``sensors`` perception mode: synthetic camera and lidar through the real pipelines,
+fusion and tracker, on the sim clock, with burst dropouts; a short Task 3 closed loop."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from missionkit.guidance.state import NavState
+from missionkit.runtime import run_simulation
+from missionkit.runtime.simperception import make_perception
+from missionkit.runtime.simrun import RunRecorder, TickRecord
+from missionkit.runtime.simsensors import SensorPerception
+from missionkit.runtime.simsetup import SimRunError
+from missionkit.sim.params import load_vessel
+from missionkit.sim.perception_config import PerceptionSim
+from missionkit.sim.vessel import VesselState
+from missionkit.sim.world import World, WorldObject, load_world
+
+ROOT = Path(__file__).resolve().parents[2]
+VESSEL_FILE = ROOT / "vessels" / "iivc_catamaran.yaml"
+AHEAD = (WorldObject(id=1, colour="yellow", x_m=12.0, y_m=1.0),
+         WorldObject(id=2, colour="black", x_m=10.0, y_m=-3.0))
+
+
+def _still(perception: SensorPerception, calls: int, start_s: float = 0.0
+           ) -> list[dict[str, Any]]:
+    """Call the model every 0.1 s with the boat still at the origin; frames of each call."""
+    out = []
+    for k in range(calls):
+        t = start_s + 0.1 * k
+        nav = NavState(t - 0.05, 0.0, 0.0, 0.0, roll_rad=0.01, pitch_rad=-0.005)
+        perception.tracks(t, VesselState(), nav)
+        out.append(dict(perception.frames))
+    return out
+
+
+def test_frames_of_the_configured_size_and_fused_tracks_at_the_balls() -> None:
+    cfg = PerceptionSim(mode="sensors", camera_width_px=640, camera_height_px=360,
+                        camera_fps=5.0, lidar_hz=10.0)
+    p = SensorPerception(AHEAD, cfg, VESSEL_FILE, seed=0)
+    frames = _still(p, 12)
+    assert [sorted(f) for f in frames[:3]] == [["camera", "lidar"], ["lidar"],
+                                              ["camera", "lidar"]]
+    image = frames[0]["camera"]
+    assert image.shape == (360, 640, 3) and image.dtype == np.uint8
+    points = frames[0]["lidar"]
+    assert points.ndim == 2 and points.shape[1] == 3 and points.shape[0] > 10_000
+    assert {d.colour for d in p.last_camera} == {"yellow", "black"}
+    assert len(p.last_lidar) == 2
+    tracks = {t.colour: t for t in p.tracker.tracks() if t.confirmed}
+    assert set(tracks) == {"yellow", "black"}
+    for ball in AHEAD:
+        track = tracks[ball.colour]
+        assert math.hypot(track.x_m - ball.x_m, track.y_m - ball.y_m) < 0.3
+    assert p.errors == {"camera": 0, "lidar": 0}
+
+
+def test_same_seed_same_tracks_and_no_frames_before_the_first_nav() -> None:
+    cfg = PerceptionSim(mode="sensors", camera_width_px=320, camera_height_px=180)
+    runs = []
+    for seed in (4, 4, 5):
+        p = SensorPerception(AHEAD, cfg, VESSEL_FILE, seed=seed)
+        assert p.tracks(0.0, VesselState(), None) == [] and p.frames == {}
+        _still(p, 8, start_s=0.1)
+        runs.append(([(t.id, t.colour, t.x_m, t.y_m) for t in p.tracker.tracks()],
+                     p.frames["lidar"]))
+    assert runs[0][0] == runs[1][0] and np.array_equal(runs[0][1], runs[1][1])
+    assert not np.array_equal(runs[0][1], runs[2][1])
+
+
+def test_dropouts_lose_both_sensors_at_once_in_bursts() -> None:
+    cfg = PerceptionSim(mode="sensors", camera_width_px=320, camera_height_px=180,
+                        dropout_fraction=0.4, dropout_burst_s=0.5)
+    p = SensorPerception(AHEAD[:1], cfg, VESSEL_FILE, seed=2)
+    frames = _still(p, 150)
+    kinds = [tuple(sorted(f)) for f in frames]
+    assert set(kinds) == {(), ("camera", "lidar")}  # never one sensor without the other
+    lost = sum(k == () for k in kinds) / len(kinds)
+    assert lost == pytest.approx(0.4, abs=0.15)
+    assert p.dropout.n_lost == sum(k == () for k in kinds)
+
+
+def test_vessel_in_memory_uses_its_perception_file_or_says_what_is_missing() -> None:
+    vessel = load_vessel(VESSEL_FILE)
+    world = World(objects=AHEAD, perception=PerceptionSim(mode="sensors"))
+    assert isinstance(make_perception(world, AHEAD, vessel, None, 0), SensorPerception)
+    stranger = replace(vessel, name="no_such_boat")
+    with pytest.raises(SimRunError, match=r"no_such_boat.*vessels/perception/no_such_boat\.yaml"):
+        make_perception(world, AHEAD, stranger, None, 0)
+    blue = (WorldObject(id=7, colour="blue", x_m=5.0, y_m=0.0),)
+    with pytest.raises(SimRunError, match=r"objects\[0\] \(id 7\).*'blue'"):
+        make_perception(World(objects=blue, perception=PerceptionSim(mode="sensors")),
+                        blue, vessel, str(VESSEL_FILE), 0)
+
+
+class _Frames(RunRecorder):
+    def __init__(self) -> None:
+        self.shapes: set[tuple[str, tuple[int, ...]]] = set()
+        self.last: TickRecord | None = None
+
+    def tick(self, record: TickRecord) -> None:
+        for name, frame in record.frames.items():
+            self.shapes.add((name, frame.shape if name == "camera" else frame.shape[1:]))
+        self.last = record
+
+
+def test_task3_short_closed_loop_on_the_synthetic_sensors() -> None:
+    ball = WorldObject(id=1, colour="yellow", x_m=42.0, y_m=-12.0)  # by the first lane
+    world = load_world(ROOT / "worlds" / "task3_demo.yaml").model_copy(
+        update={"objects": (ball,), "perception": PerceptionSim(mode="sensors")})
+    recorder = _Frames()
+    run = run_simulation(ROOT / "missions" / "task3_rescue.yaml", world=world,
+                         vessel=VESSEL_FILE, seed=0, duration_s=40.0, recorder=recorder)
+    assert recorder.shapes == {("camera", (720, 1280, 3)), ("lidar", (3,))}
+    assert recorder.last is not None
+    yellow = [t for t in recorder.last.tracks if t.confirmed and t.colour == "yellow"]
+    assert yellow, "no confirmed yellow track at the end"
+    assert min(math.hypot(t.x_m - ball.x_m, t.y_m - ball.y_m) for t in yellow) < 0.5
+    assert "S4" in [t.dest for t in run.transitions]  # found, approached and circled
+    assert run.perception == "sensors"
