@@ -2,8 +2,8 @@
 
 Plans detour points around the target ball relative to the interrupted plan's
 direction: `left` passes it on its left (the ball stays to starboard), `right`
-on its right, `around` circles it once anticlockwise on eight points 1.3 x the
-clearance out. Marks the ball `mark` (default `passed`) and succeeds at the last
+on its right, `around` passes it on its left and circles it once clockwise (the
+ball to starboard) on six points 1.5 x the clearance out, then goes on along the course. Marks the ball `mark` (default `passed`) and succeeds at the last
 point; the state after it goes back to the interrupted plan.
 """
 
@@ -23,8 +23,9 @@ class AvoidParams(Underway):
 
     colour: Colour = Field(description="colour of the ball to pass")
     side: Literal["left", "right", "around"] = Field(
-        description="leave the ball to port of the boat's track (`left` of it: the boat "
-        "passes on the ball's left), to starboard, or circle it once (`around`)"
+        description="the ball's side the boat passes on: `left` (the ball stays to "
+        "starboard), `right` (to port), or `around` (by its left, then one full "
+        "clockwise circle)"
     )
     clearance: Length = Field(3.0, gt=0, description="closest distance to the ball's centre")
     mark: Literal["rescued", "passed", "visited"] = Field(

@@ -132,19 +132,22 @@ def pass_by(ball: XY, course_rad: float, side: str, clearance_m: float) -> list[
 
     ``side`` is the side of the ball the boat passes on, as the rules say it:
     ``left`` - the boat goes by the ball's left (the ball stays to starboard);
-    ``right`` - by its right (the ball to port); ``around`` - one full circle
-    around the ball, anticlockwise, starting and ending before it.
+    ``right`` - by its right (the ball to port); ``around`` - by its left, then one
+    full clockwise circle with the ball to starboard, back to the point beside it, and
+    on along the course (the exit never crosses the ball).
     """
     t = unit(course_rad)
     if side == "around":
-        # Eight points on a circle 1.3 x the clearance out, so even the chords between
-        # them keep the clearance (1.3 cos 22.5 deg = 1.2).
-        r = 1.3 * clearance_m
-        before = math.atan2(-t[1], -t[0])
-        circle = orbit(ball, r, 8, before, clockwise=False)
-        start = (ball[0] - r * t[0], ball[1] - r * t[1])
-        exit_point = (ball[0] + 1.5 * r * t[0], ball[1] + 1.5 * r * t[1])
-        return [start, *circle, exit_point]
+        # Six points on a circle 1.5 x the clearance out: chords of 1.5 c (4.5 m for
+        # 3 m), longer than a typical victory radius, so every point is flown rather
+        # than counted reached from the one before; their midpoints keep 1.3 c.
+        r = 1.5 * clearance_m
+        beside_bearing = course_rad - math.pi / 2  # the ball's left, seen along the course
+        beside = (ball[0] + r * math.cos(beside_bearing), ball[1] + r * math.sin(beside_bearing))
+        approach = (beside[0] - 1.5 * r * t[0], beside[1] - 1.5 * r * t[1])
+        exit_point = (beside[0] + 1.5 * r * t[0], beside[1] + 1.5 * r * t[1])
+        circle = orbit(ball, r, 6, beside_bearing, clockwise=True)
+        return [approach, beside, *circle, exit_point]
     n = unit(course_rad - math.pi / 2) if side == "left" else unit(course_rad + math.pi / 2)
     c = clearance_m
     return [
