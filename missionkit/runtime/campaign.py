@@ -37,7 +37,7 @@ TRACK_EVERY_TICKS = 10
 #: Columns every trial row starts with, before the scorer's figures.
 BASE_COLUMNS = (
     "trial", "seed", "passed", "completed", "final_state", "duration_s", "wall_s",
-    "realtime_factor", "error", "failures",
+    "realtime_factor", "error", "failures", "task",
 )  # fmt: skip
 
 
@@ -181,6 +181,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
         from missionkit.scoring import record_from_run, score_run
 
         score = score_run(record_from_run(run), mission, spec.task)
+        row["task"] = score.task
         row["passed"] = bool(score.passed)
         row["failures"] = "; ".join(score.failures)
         for key, value in score.figures.items():
