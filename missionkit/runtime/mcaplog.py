@@ -27,7 +27,7 @@ import dataclasses
 import json
 import math
 import struct
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -191,19 +191,42 @@ class _ProtoRecord:
             raise ValueError(f"{name}: at most 14 doubles (one-byte tags)")
 
     def descriptor_set(self) -> bytes:
-        """The ``FileDescriptorSet`` of the message (the MCAP schema data)."""
-        from google.protobuf import descriptor_pb2 as d  # type: ignore[import-untyped]
+        """The ``FileDescriptorSet`` of the message (the MCAP schema data).
 
+        Written by hand (five descriptor fields), so the writer needs no protobuf runtime.
+        """
         package, _, short = self.name.rpartition(".")
-        fd = d.FileDescriptorProto(name=f"{package}/{short}.proto", package=package,
-                                   syntax="proto3")
-        m = fd.message_type.add(name=short)
-        m.field.add(name="tick", number=1, type=d.FieldDescriptorProto.TYPE_FIXED64,
-                    label=d.FieldDescriptorProto.LABEL_OPTIONAL)
+        # FieldDescriptorProto: name 1, number 3, label 4 (1 optional), type 5
+        # (6 fixed64, 1 double)
+        fields = [_pb_bytes(2, _pb_bytes(1, b"tick") + _pb_varint(3, 1) + _pb_varint(4, 1)
+                            + _pb_varint(5, 6))]
         for i, field in enumerate(self.fields):
-            m.field.add(name=field, number=i + 2, type=d.FieldDescriptorProto.TYPE_DOUBLE,
-                        label=d.FieldDescriptorProto.LABEL_OPTIONAL)
-        return bytes(d.FileDescriptorSet(file=[fd]).SerializeToString())
+            fields.append(_pb_bytes(2, _pb_bytes(1, field.encode()) + _pb_varint(3, i + 2)
+                                    + _pb_varint(4, 1) + _pb_varint(5, 1)))
+        message = _pb_bytes(1, short.encode()) + b"".join(fields)  # DescriptorProto
+        file = (_pb_bytes(1, f"{package}/{short}.proto".encode()) + _pb_bytes(2, package.encode())
+                + _pb_bytes(4, message) + _pb_bytes(12, b"proto3"))  # FileDescriptorProto
+        return _pb_bytes(1, file)  # FileDescriptorSet
+
+
+def _varint(value: int) -> bytes:
+    out = bytearray()
+    while True:
+        byte = value & 0x7F
+        value >>= 7
+        if value:
+            out.append(byte | 0x80)
+        else:
+            out.append(byte)
+            return bytes(out)
+
+
+def _pb_varint(number: int, value: int) -> bytes:
+    return _varint(number << 3) + _varint(value)
+
+
+def _pb_bytes(number: int, data: bytes) -> bytes:
+    return _varint((number << 3) | 2) + _varint(len(data)) + data
 
 
 #: The ``/nav`` message: ``tick`` and every :class:`NavState` field, exact.
@@ -243,6 +266,8 @@ def _plain(value: Any) -> Any:
         return out
     if isinstance(value, tuple | list):
         return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if value is None or isinstance(value, bool | int | float | str):
@@ -302,7 +327,9 @@ class McapRecorder(RunRecorder):
     """Writes a simulated run to an MCAP file (see the module docstring).
 
     Args:
-        path: The ``.mcap`` file to write (replaced if it exists; folders are made).
+        path: The ``.mcap`` file to write (replaced if it exists; folders are made), or
+            a function of the run giving it (called in :meth:`begin`, when the run's
+            mission name is known).
         autopilot_overrides: The ``autopilot_overrides`` given to ``run_simulation``,
             recorded so a replay builds the same autopilot.
         batch_ticks: Ticks buffered before they are written (the ``/gnss`` fixes'
@@ -314,9 +341,9 @@ class McapRecorder(RunRecorder):
         McapLogError: A bad argument.
     """
 
-    def __init__(self, path: str | Path, *, autopilot_overrides: Mapping[str, Any] | None = None,
-                 batch_ticks: int = 100, jpeg_quality: int = 85,
-                 compression: str = "zstd") -> None:
+    def __init__(self, path: str | Path | Callable[[SimRun], Path], *,
+                 autopilot_overrides: Mapping[str, Any] | None = None, batch_ticks: int = 100,
+                 jpeg_quality: int = 85, compression: str = "zstd") -> None:
         if not (isinstance(batch_ticks, int) and batch_ticks >= 1):
             raise McapLogError(
                 f"McapRecorder: batch_ticks must be an int >= 1, got {batch_ticks!r}")
@@ -325,7 +352,8 @@ class McapRecorder(RunRecorder):
         if compression not in ("zstd", "lz4", "none"):
             raise McapLogError(
                 f"McapRecorder: compression must be zstd, lz4 or none, got {compression!r}")
-        self.path = Path(path)
+        self._path_of = path if callable(path) else None
+        self.path = Path(path) if not callable(path) else Path()
         self.autopilot_overrides = dict(autopilot_overrides or {})
         self.batch_ticks = batch_ticks
         self.jpeg_quality = jpeg_quality
@@ -350,6 +378,11 @@ class McapRecorder(RunRecorder):
         self._scene_t_s = -math.inf
         self._scene_moved: tuple[Any, ...] = ()
 
+    @property
+    def is_open(self) -> bool:
+        """The file is being written (between :meth:`begin` and :meth:`close`)."""
+        return self._writer is not None
+
     # -- the recorder interface -----------------------------------------------------
 
     def begin(self, run: SimRun, mission: Mission) -> None:
@@ -362,7 +395,12 @@ class McapRecorder(RunRecorder):
         except ImportError as exc:
             raise McapLogError("the MCAP log needs foxglove-sdk: pip install "
                                "'missionkit[logs]'") from exc
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self._path_of is not None:
+            self.path = Path(self._path_of(run))
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise McapLogError(f"{self.path}: cannot write the MCAP log: {exc}") from None
         compression = {"zstd": MCAPCompression.Zstd, "lz4": MCAPCompression.Lz4,
                        "none": None}[self.compression]
         options = MCAPWriteOptions(compression=compression, profile="",

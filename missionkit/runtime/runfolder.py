@@ -6,6 +6,8 @@
         scene.json       what the scorers and the report need besides the time series:
                          the balls, the planned paths, the hull, the files run
         trajectory.png, cross_track.png, thrusters.png, states.png
+        run.mcap         the MCAP log (Foxglove; ``missionkit replay``), written during
+                         the run by ``missionkit sim`` (docs/logs.md)
 """
 
 from __future__ import annotations
@@ -17,11 +19,13 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from .simrun import SimRun
 
-__all__ = ["CSV_FILE", "SCENE_FILE", "SUMMARY_FILE", "scene", "write_run_folder"]
+__all__ = ["CSV_FILE", "MCAP_FILE", "SCENE_FILE", "SUMMARY_FILE", "scene", "write_run_folder"]
 
 CSV_FILE = "timeseries.csv"
 SUMMARY_FILE = "summary.json"
 SCENE_FILE = "scene.json"
+#: The MCAP log, written during the run by :class:`~missionkit.runtime.mcaplog.McapRecorder`.
+MCAP_FILE = "run.mcap"
 
 
 def scene(run: SimRun) -> dict[str, Any]:

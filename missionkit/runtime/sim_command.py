@@ -43,6 +43,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--duration", metavar="S", type=float, default=None,
                    help="stop after S simulated seconds (default: the mission's time limit)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--no-mcap", action="store_true",
+                   help="skip the MCAP log run.mcap (Foxglove; `missionkit replay` reads it; "
+                   "an older one in the folder is removed)")
     p.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
     p.set_defaults(func=cmd_sim)
 
@@ -85,8 +88,9 @@ class _Progress:
 
 def cmd_sim(args: argparse.Namespace) -> int:
     """Handler of ``missionkit sim``; returns the exit code (0 ran, 1 could not run)."""
-    from missionkit.runtime.runfolder import write_run_folder
-    from missionkit.runtime.simrun import Transition, run_simulation
+    from missionkit.runtime.mcaplog import McapLogError, McapRecorder
+    from missionkit.runtime.runfolder import MCAP_FILE, write_run_folder
+    from missionkit.runtime.simrun import SimRun, Transition, run_simulation
     from missionkit.runtime.simsetup import SimRunError
 
     out = sys.stdout
@@ -96,6 +100,12 @@ def cmd_sim(args: argparse.Namespace) -> int:
     def on_transition(tr: Transition) -> None:
         progress.line(f"t={tr.t_s:.1f} s  {tr.source} -> {tr.dest}  ({tr.label})")
 
+    def folder_of(run: SimRun) -> Path:
+        return Path(args.out) if args.out else Path("runs") / f"{run.mission}-{args.seed}"
+
+    recorder = None
+    if not args.no_mcap:
+        recorder = McapRecorder(lambda run: folder_of(run) / MCAP_FILE)
     try:
         run = run_simulation(
             args.mission,
@@ -106,13 +116,24 @@ def cmd_sim(args: argparse.Namespace) -> int:
             on_transition=on_transition,
             on_progress=progress.bar,
             progress_every_s=5.0 if progress.tty else 30.0,
+            recorder=recorder,
         )
-    except SimRunError as exc:
+    except (SimRunError, OSError) as exc:
         progress.done()
         print(f"missionkit sim: {exc}", file=sys.stderr)
+        if recorder is not None and recorder.is_open:
+            recorder.close()  # what was recorded up to the failure
+            print(f"missionkit sim: the log up to the failure is in {recorder.path}",
+                  file=sys.stderr)
+        return 1
+    except McapLogError as exc:
+        progress.done()
+        print(f"missionkit sim: {exc} (--no-mcap runs without it)", file=sys.stderr)
         return 1
     progress.done()
-    folder = Path(args.out) if args.out else Path("runs") / f"{run.mission}-{args.seed}"
+    folder = folder_of(run)
+    if recorder is None:
+        (folder / MCAP_FILE).unlink(missing_ok=True)  # a log of an earlier run would mislead
     try:
         write_run_folder(run, folder, plots=not args.no_plots)
     except OSError as exc:
