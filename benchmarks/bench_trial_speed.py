@@ -64,7 +64,6 @@ class TickTimer(RunRecorder):
     def __init__(self) -> None:
         self.last: float | None = None
         self.ticks_s: list[float] = []
-        self.stage_counts: list[int] = []
 
     def tick(self, record: TickRecord) -> None:
         now = time.perf_counter()
@@ -88,11 +87,11 @@ def main(argv: list[str] | None = None) -> int:
     def timed_perception(*a: Any, **kw: Any) -> Any:
         perception = original(*a, **kw)
         if isinstance(perception, SensorPerception):
-            perception._timer = time.perf_counter
+            perception.timer = time.perf_counter
             made.append(perception)
         return perception
 
-    simrun.make_perception = timed_perception  # type: ignore[assignment]
+    simrun.make_perception = timed_perception
     timer = TickTimer()
     profiler = cProfile.Profile() if args.profile else None
     if profiler is not None:
@@ -101,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
                          duration_s=args.duration, recorder=timer)
     if profiler is not None:
         profiler.disable()
-    simrun.make_perception = original  # type: ignore[assignment]
+    simrun.make_perception = original
     if not made:
         print("the world's perception is not 'sensors'", file=sys.stderr)
         return 1

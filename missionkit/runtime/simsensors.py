@@ -77,6 +77,7 @@ class SensorPerception:
         last_camera: Camera detections of the last camera frame made.
         last_lidar: Lidar detections of the last scan made.
         errors: Frames whose pipeline raised, by sensor (logged, then skipped).
+        timer: The clock the stages are timed with, or None.
         stage_s: With a ``timer``, the duration of each stage each time it ran.
 
     Raises:
@@ -134,7 +135,7 @@ class SensorPerception:
         self.last_camera: list[Detection] = []
         self.last_lidar: list[Detection] = []
         self.errors = {"camera": 0, "lidar": 0}
-        self._timer = timer
+        self.timer = timer
         self.stage_s: dict[str, list[float]] = {name: [] for name in STAGES}
 
     def _due(self, t_s: float, camera: bool) -> bool:
@@ -150,9 +151,9 @@ class SensorPerception:
         return True
 
     def _time(self, stage: str, start: float) -> float:
-        if self._timer is None:
+        if self.timer is None:
             return 0.0
-        now = self._timer()
+        now = self.timer()
         self.stage_s[stage].append(now - start)
         return now
 
@@ -162,7 +163,7 @@ class SensorPerception:
         self.frames = {}
         camera_due = self._due(t_s, camera=True)
         lidar_due = self._due(t_s, camera=False)
-        clock = self._timer
+        clock = self.timer
         if nav is None or not (camera_due or lidar_due) or self.dropout.lost(t_s):
             start = clock() if clock is not None else 0.0
             out = self.tracker.update([], t_s)

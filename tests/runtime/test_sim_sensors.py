@@ -4,6 +4,7 @@ fusion and tracker, on the sim clock, with burst dropouts; a short Task 3 closed
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -43,8 +44,11 @@ def _still(perception: SensorPerception, calls: int, start_s: float = 0.0
 def test_frames_of_the_configured_size_and_fused_tracks_at_the_balls() -> None:
     cfg = PerceptionSim(mode="sensors", camera_width_px=640, camera_height_px=360,
                         camera_fps=5.0, lidar_hz=10.0)
-    p = SensorPerception(AHEAD, cfg, VESSEL_FILE, seed=0)
+    p = SensorPerception(AHEAD, cfg, VESSEL_FILE, seed=0, timer=time.perf_counter)
     frames = _still(p, 12)
+    counts = {name: len(v) for name, v in p.stage_s.items()}
+    assert counts == {"render_camera": 6, "render_lidar": 12, "camera_pipeline": 6,
+                      "lidar_pipeline": 12, "fusion_tracker": 12}
     assert [sorted(f) for f in frames[:3]] == [["camera", "lidar"], ["lidar"],
                                               ["camera", "lidar"]]
     image = frames[0]["camera"]
