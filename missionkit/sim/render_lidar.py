@@ -390,7 +390,8 @@ class SyntheticLidar:
         dirs_z = dirs_s @ r_sensor[2]
         down = dirs_z > 1e-9
         t_water = np.full(n, np.inf)
-        t_water[down] = (wave_z[down] - origin_z) / dirs_z[down]
+        wave_z -= origin_z
+        np.divide(wave_z, dirs_z, out=t_water, where=down)
         t_water[t_water > cfg.water_max_range_m] = np.inf
         t_hit = t_water.copy()
 
@@ -459,13 +460,16 @@ class SyntheticLidar:
             return RenderedScan(
                 points, channel.astype(np.int64), azimuth_rad, measured, is_water & keep, t_s
             )
-        points = dirs_s[keep] * measured[keep, None]
+        index = np.flatnonzero(keep)
+        kept_range = measured[index]
+        points = np.take(dirs_s, index, axis=0)
+        points *= kept_range[:, None]
         return RenderedScan(
             points_xyz=points,
-            channel=channel[keep].astype(np.int64),
-            azimuth_rad=azimuth_rad[keep],
-            range_m=measured[keep],
-            is_water=is_water[keep],
+            channel=channel[index].astype(np.int64, copy=False),
+            azimuth_rad=azimuth_rad[index],
+            range_m=kept_range,
+            is_water=is_water[index],
             t_s=t_s,
         )
 
