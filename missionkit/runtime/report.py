@@ -65,6 +65,10 @@ PATH_MODES = ("follow", "corner_turn")
 _DPI = 110
 #: Paths planned on the way; not a tab10 colour, which the states use.
 _REPLAN_COLOUR = "teal"
+#: Beyond this many paths planned on the way, they are drawn faint and unnumbered.
+_MANY_PATHS = 15
+#: Beyond this many state changes, their markers are smaller and not labelled.
+_MANY_CHANGES = 40
 _STATE_NUMBER = re.compile(r"S(\d+)")
 
 
@@ -334,20 +338,25 @@ def _trajectory(run: RunFolder, plt: Any, out: Path, circle_radius_m: float) -> 
     colours = _state_colours(labels, plt)
     handles: list[Any] = []
     # Planned paths: the first is the mission's own (the sweep, the line), later ones
-    # are plans made on the way (approaches, orbits, detours).
+    # are plans made on the way (approaches, orbits, detours); many of them (a run whose
+    # perception flickers) are drawn faint and unnumbered.
+    few = len(run.paths) <= _MANY_PATHS
     for p, wps in enumerate(run.paths):
         if not wps:
             continue
         xs = [w[0] for w in wps]
         ys = [w[1] for w in wps]
         main = p == 0
-        ax.plot(ys, xs, "--" if main else ":", color="0.35" if main else _REPLAN_COLOUR,
-                lw=1.2 if main else 1.0, marker="s" if main else ".", ms=4 if main else 5,
-                zorder=2)
-        for i, (wx, wy) in enumerate(wps):
-            ax.annotate(f"WP{i}" if main else str(i), (wy, wx), textcoords="offset points",
-                        xytext=(4, 4), fontsize=7 if main else 6,
-                        color="0.25" if main else _REPLAN_COLOUR, zorder=3)
+        if main:
+            ax.plot(ys, xs, "--", color="0.35", lw=1.2, marker="s", ms=4, zorder=2)
+        else:
+            ax.plot(ys, xs, ":", color=_REPLAN_COLOUR, lw=1.0 if few else 0.6, marker=".",
+                    ms=5 if few else 3, alpha=1.0 if few else 0.5, zorder=2)
+        if main or few:
+            for i, (wx, wy) in enumerate(wps):
+                ax.annotate(f"WP{i}" if main else str(i), (wy, wx), xytext=(4, 4),
+                            textcoords="offset points", fontsize=7 if main else 6,
+                            color="0.25" if main else _REPLAN_COLOUR, zorder=3)
     if run.paths:
         handles.append(Line2D([], [], ls="--", marker="s", ms=4, color="0.35",
                               label="planned path, waypoints WP0..."))
@@ -391,9 +400,9 @@ def _trajectory(run: RunFolder, plt: Any, out: Path, circle_radius_m: float) -> 
     for tr in trs:
         i = min(int(np.searchsorted(t, float(tr["t_s"]) - 1e-6)), run.n - 1)
         dest = str(tr.get("to", ""))
-        ax.plot(y[i], x[i], "o", ms=5, mfc=colours.get(dest, "white"), mec="black",
-                mew=0.7, zorder=8)
-        if len(trs) <= 40:
+        ax.plot(y[i], x[i], "o", ms=5 if len(trs) <= _MANY_CHANGES else 3.5,
+                mfc=colours.get(dest, "white"), mec="black", mew=0.7, zorder=8)
+        if len(trs) <= _MANY_CHANGES:
             ax.annotate(dest, (y[i], x[i]), textcoords="offset points", xytext=(-4, 5),
                         ha="right", fontsize=6.5, zorder=8)
     if trs:
