@@ -20,6 +20,13 @@ from missionkit.runtime.simsensors import SensorPerception
 from missionkit.runtime.simsetup import SimRunError
 from missionkit.sim.params import load_vessel
 from missionkit.sim.perception_config import PerceptionSim
+from missionkit.sim.render_lidar import (
+    BallTarget,
+    LidarPose,
+    SyntheticLidar,
+    SyntheticLidarConfig,
+    rotation_rpy,
+)
 from missionkit.sim.vessel import VesselState
 from missionkit.sim.world import World, WorldObject, load_world
 
@@ -128,3 +135,58 @@ def test_task3_short_closed_loop_on_the_synthetic_sensors() -> None:
     assert min(math.hypot(t.x_m - ball.x_m, t.y_m - ball.y_m) for t in yellow) < 0.5
     assert "S4" in [t.dest for t in run.transitions]  # found, approached and circled
     assert run.perception == "sensors"
+
+
+def _brute_force_ranges(lidar: SyntheticLidar, pose: LidarPose,
+                        balls: list[BallTarget]) -> np.ndarray:
+    """Every ray against every ball and the sea, the slow way (noise-free sensor)."""
+    cfg = lidar.config
+    el, az = lidar.ray_grid()
+    dirs = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), -np.sin(el)], axis=1)
+    r_level = rotation_rpy(pose.roll_rad, pose.pitch_rad, 0.0)
+    dirs_l = dirs @ (r_level @ rotation_rpy(*cfg.mount_rpy_rad)).T
+    lever = r_level @ np.asarray(cfg.lever_arm_m)
+    dt = az / (2 * math.pi * cfg.rate_hz)
+    heading = pose.heading_rad + pose.yaw_rate_rps * dt
+    ch, sh = np.cos(heading), np.sin(heading)
+    c0, s0 = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
+    dx, dy = pose.u_mps * dt, pose.v_mps * dt
+    d_w = np.column_stack([ch * dirs_l[:, 0] - sh * dirs_l[:, 1],
+                           sh * dirs_l[:, 0] + ch * dirs_l[:, 1], dirs_l[:, 2]])
+    origin = np.column_stack([pose.x_m + c0 * dx - s0 * dy + ch * lever[0] - sh * lever[1],
+                              pose.y_m + s0 * dx + c0 * dy + sh * lever[0] + ch * lever[1],
+                              np.full(az.size, lever[2] - cfg.reference_height_m)])
+    best = np.full(az.size, np.inf)
+    with np.errstate(divide="ignore"):
+        water = np.where(d_w[:, 2] > 1e-9, -origin[:, 2] / d_w[:, 2], np.inf)
+    best = np.minimum(best, np.where(water <= cfg.water_max_range_m, water, np.inf))
+    for ball in balls:
+        radius = ball.diameter_m / 2
+        oc = origin - [ball.x_m, ball.y_m, -ball.centre_height_fraction * radius]
+        b = np.sum(d_w * oc, axis=1)
+        disc = b * b - (np.sum(oc * oc, axis=1) - radius**2)
+        with np.errstate(invalid="ignore"):
+            t = np.where(disc >= 0, -b - np.sqrt(disc), np.inf)
+        best = np.minimum(best, np.where(t > 0, t, np.inf))
+    keep = np.isfinite(best) & (best >= cfg.min_range_m) & (best <= cfg.max_range_m)
+    return np.sort(best[keep])
+
+
+@pytest.mark.parametrize("pose", [
+    LidarPose(),
+    LidarPose(2.0, -1.0, 0.3, 0.06, -0.04, 2.0, 0.3, 0.6),
+    LidarPose(0.0, 0.0, -3.0, -0.1, 0.08, 1.0, -0.2, -0.8),
+])
+def test_lidar_casting_balls_near_their_bearing_misses_no_hit(pose: LidarPose) -> None:
+    lidar = SyntheticLidar(SyntheticLidarConfig(
+        range_sigma_m=0.0, wave_sigma_m=0.0, dropout_prob=0.0, lever_arm_m=(0.4, -0.3, -1.2),
+        mount_rpy_rad=(0.02, -0.05, 0.4)))
+    rng = np.random.default_rng(0)
+    balls = [BallTarget(pose.x_m + 8.0 * math.cos(b), pose.y_m + 8.0 * math.sin(b), 0.5, 1.0)
+             for b in np.linspace(-math.pi, math.pi, 13)]  # all round, across azimuth 0
+    balls += [BallTarget(pose.x_m + 1.5, pose.y_m, 0.5, 1.0),  # next to the sensor
+              BallTarget(pose.x_m + 35.0, pose.y_m + 3.0, 1.0, 0.25)]
+    scan = lidar.render(pose, balls, rng)
+    assert (~scan.is_water).sum() > 300
+    np.testing.assert_allclose(np.sort(scan.range_m), _brute_force_ranges(lidar, pose, balls),
+                               atol=1e-9)
