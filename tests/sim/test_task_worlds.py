@@ -114,10 +114,9 @@ def test_task2_closed_loop_on_a_generated_layout(
     assert len(gates) == 4
     for a, b in ((gates[0], gates[1]), (gates[2], gates[3])):
         assert crossed(x, y, (a.x_m, a.y_m), (b.x_m, b.y_m))  # between the two balls
-    # No contact: hull half beam 0.7 m + ball radius 0.25 m. (The `around` obstacle is
-    # passed closer than its 3 m clearance: see the simulator notes on known issues.)
-    for o in run.objects:
-        assert float(np.min(np.hypot(x - o.x_m, y - o.y_m))) > 0.95, o
+    for o in run.objects:  # obstacles: 3 m clearance; gate balls: 2 m keep-clear
+        closest = float(np.min(np.hypot(x - o.x_m, y - o.y_m)))
+        assert closest > (2.5 if o.role == "obstacle" else 2.0), (o, closest)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
