@@ -62,6 +62,8 @@ class MavlinkGcsLink:
         on_gcs_link: Gets True when a ground station's HEARTBEAT is (again) heard, False
             when none came for ``config.gcs_timeout_s``.
         logger: Where refusals and errors are reported.
+        on_traffic: Gets ("in" or "out", message type, the message's bytes) for every
+            message received or sent (the run log's raw traffic).
     """
 
     def __init__(
@@ -73,8 +75,10 @@ class MavlinkGcsLink:
         on_mission: Callable[[list[tuple[float, float]]], None] | None = None,
         on_gcs_link: Callable[[bool], None] | None = None,
         logger: logging.Logger | None = None,
+        on_traffic: Callable[[str, str, bytes], None] | None = None,
     ) -> None:
         self.config = config
+        self._on_traffic = on_traffic
         self.params = ParamTable(config.params)
         self._clock = clock
         self._on_param_change = on_param_change
@@ -251,6 +255,8 @@ class MavlinkGcsLink:
 
     def _dispatch(self, msg: Any) -> None:
         kind = msg.get_type()
+        if self._on_traffic is not None:
+            self._call(self._on_traffic, "in", kind, bytes(msg.get_msgbuf() or b""))
         if kind == "BAD_DATA":
             self._bump("bad_data")
             return
@@ -323,6 +329,8 @@ class MavlinkGcsLink:
                 self._log.debug("mavlink gcs: send of %s failed: %s", msg.get_type(), exc)
                 return
             self._counts["sent"] += 1
+        if self._on_traffic is not None:
+            self._call(self._on_traffic, "out", msg.get_type(), bytes(msg.get_msgbuf()))
 
     def _param_changed(self, result: ParamSetResult) -> None:
         if result.accepted:

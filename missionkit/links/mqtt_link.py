@@ -50,6 +50,8 @@ class MqttLink:
         on_mode_change: Called on paho's thread with the new mode; exceptions are
             logged and counted.
         logger: Where connection events and refusals are reported.
+        on_traffic: Gets ("in" or "out", topic, payload) for every message received or
+            published (the run log's raw traffic); exceptions are logged and counted.
     """
 
     def __init__(
@@ -58,8 +60,10 @@ class MqttLink:
         clock: Callable[[], float] = time.monotonic,
         on_mode_change: Callable[[ControlMode], None] | None = None,
         logger: logging.Logger | None = None,
+        on_traffic: Callable[[str, str, bytes], None] | None = None,
     ) -> None:
         self.config = config
+        self._on_traffic = on_traffic
         self.codec = FrameCodec(config.frames)
         self._clock = clock
         self._on_mode_change = on_mode_change
@@ -226,6 +230,7 @@ class MqttLink:
             self._count("not_connected")
             return CommandResult.NOT_CONNECTED
         self._count("sent")
+        self._tap("out", topic, payload)
         return CommandResult.SENT
 
     # --- state ---------------------------------------------------------------------
@@ -303,7 +308,17 @@ class MqttLink:
             else:
                 self._log.warning("MQTT disconnected (%s); paho reconnects with back-off", reason)
 
+    def _tap(self, direction: str, topic: str, payload: bytes) -> None:
+        if self._on_traffic is None:
+            return
+        try:
+            self._on_traffic(direction, topic, payload)
+        except Exception:
+            self._count("callback_errors")
+            self._log.exception("MQTT traffic callback failed on %s", topic)
+
     def _on_message(self, client: mqtt.Client, userdata: Any, message: mqtt.MQTTMessage) -> None:
+        self._tap("in", message.topic, bytes(message.payload))
         try:
             if message.topic == self.config.mode_topic:
                 self._handle_mode(bytes(message.payload))

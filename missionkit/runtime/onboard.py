@@ -66,18 +66,51 @@ PARAMS: dict[str, tuple[str, float, float, str]] = {
 
 
 class RunLog:
-    """Every input and output of a run with its time, one JSON object a line."""
+    """Every input and output of a run with its time, one JSON object a line.
 
-    def __init__(self, folder: Path) -> None:
+    With ``mcap`` (the default) every record also goes to ``run.mcap`` beside
+    ``log.jsonl`` (:mod:`missionkit.runtime.onboard_mcap`), with the INS solutions
+    (:meth:`nav`) and the raw link traffic (:meth:`traffic`) the JSONL log leaves out;
+    without foxglove-sdk the run goes on with the JSONL log alone (a warning says so).
+    """
+
+    def __init__(self, folder: Path, mcap: bool = True) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         self.folder = folder
         self._fh = (folder / "log.jsonl").open("a", encoding="utf-8", buffering=1 << 16)
         self._lock = threading.Lock()
+        self.mcap: Any = None
+        if mcap:
+            from .mcaplog import McapLogError
+            from .onboard_mcap import OnboardMcapSink
+
+            try:
+                self.mcap = OnboardMcapSink(folder / "run.mcap")
+            except McapLogError as exc:
+                _LOG.warning("no MCAP log: %s", exc)
+
+    def start(self, frame: LocalFrame | None, **description: Any) -> None:
+        """The mission's frame (for the MCAP fixes) and what runs (mission, vessel)."""
+        if self.mcap is not None:
+            self.mcap.start(frame, description)
 
     def write(self, t_s: float, kind: str, **data: Any) -> None:
         line = json.dumps({"t_s": round(t_s, 4), "kind": kind, **data}, default=str)
         with self._lock:
             self._fh.write(line + "\n")
+        if self.mcap is not None:
+            self.mcap.record(t_s, kind, data)
+
+    def nav(self, t_s: float, nav: NavState) -> None:
+        """An INS solution (MCAP only: the JSONL log has the raw NMEA it came from)."""
+        if self.mcap is not None:
+            self.mcap.nav(t_s, nav)
+
+    def traffic(self, t_s: float, link: str, direction: str, name: str, payload: bytes,
+                fields: dict[str, Any] | None = None) -> None:
+        """Raw bytes a link sent or received (MCAP only)."""
+        if self.mcap is not None:
+            self.mcap.traffic(t_s, link, direction, name, payload, fields)
 
     def flush(self) -> None:
         with self._lock:
@@ -86,6 +119,8 @@ class RunLog:
     def close(self) -> None:
         with self._lock:
             self._fh.close()
+        if self.mcap is not None:
+            self.mcap.close()
 
 
 class OnboardRuntime:
@@ -144,8 +179,11 @@ class OnboardRuntime:
         self._operator = False
         self._reached_sent: set[int] = set()
         self.commands_sent = 0
+        if log is not None:
+            log.start(self.frame, mission=mission.name)
         self.ins = InsTcpClient(config.ins, clock, on_fix=self._on_fix, on_bytes=self._on_raw)
-        self.mqtt = MqttLink(config.mqtt, clock, on_mode_change=self._on_mode)
+        self.mqtt = MqttLink(config.mqtt, clock, on_mode_change=self._on_mode,
+                             on_traffic=self._traffic("mqtt"))
         self.gcs = MavlinkGcsLink(
             self._gcs_config(mission),
             clock,
@@ -153,6 +191,7 @@ class OnboardRuntime:
             on_param_change=self._on_param,
             on_mission=self._on_mission,
             on_gcs_link=self._on_gcs_link,
+            on_traffic=self._traffic("mavlink"),
         )
         self._thread: threading.Thread | None = None
         self.perception = self._perception(vessel_path)
@@ -264,6 +303,18 @@ class OnboardRuntime:
         with self._lock:
             self._nav, self._fix, self._nav_rx_s = nav, fix, self.clock()
         self._wake.set()
+        if self.log is not None:
+            self.log.nav(self._nav_rx_s - self.t0, nav)
+
+    def _traffic(self, link: str) -> Callable[[str, str, bytes], None] | None:
+        log = self.log
+        if log is None or log.mcap is None:
+            return None
+
+        def tap(direction: str, name: str, payload: bytes) -> None:
+            log.traffic(self.clock() - self.t0, link, direction, name, payload)
+
+        return tap
 
     def _on_raw(self, t_s: float, chunk: bytes) -> None:
         if self.log is not None:  # the raw INS stream, enough to replay the run

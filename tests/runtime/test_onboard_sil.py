@@ -260,6 +260,15 @@ def test_ground_station_tunes_starts_and_sees_the_mission_finish(rig: dict[str, 
     raw = "".join(r["data"] for r in records if r["kind"] == "nmea_raw")
     assert "$GPFPD," in raw
     assert all(r["t_s"] >= 0 for r in records)
+    # and in run.mcap: fixes, the raw MQTT and MAVLink traffic both ways
+    from missionkit.runtime.mcapread import read_run
+
+    runtime.log.mcap.close()  # finish the file; the runtime's later records are dropped
+    mcap = read_run(rig["tmp"] / "run" / "run.mcap")
+    counts = mcap.counts()
+    assert counts["/gnss"] > 50 and counts["/nav"] == counts["/gnss"] and counts["/raw/ins"] > 0
+    for link in ("/raw/mqtt", "/raw/mavlink"):
+        assert {m.data["direction"] for m in mcap.messages[link]} == {"in", "out"}, link
 
 
 def test_cut_nmea_stops_the_thrusters_within_the_timeout(rig: dict[str, Any]) -> None:
