@@ -90,9 +90,10 @@ def test_decoded_content_matches_the_run(recorded: tuple[SimRun, Path, Any]) -> 
 
     turns = [turn(m.data["command"]) for m in log.messages["/command"]]
     assert np.array_equal(turns, run.log.column("cmd_turn"), equal_nan=True)
-    lefts = [m.data["command"]["left"] for m in log.messages["/command"]
-             if m.data["command"] and m.data["command"]["type"] == "DiffCommand"]
-    assert lefts  # the pivots of Task 3 command the thrusters directly
+    diff = [(m.data["tick"], m.data["command"]["left"]) for m in log.messages["/command"]
+            if m.data["command"] and m.data["command"]["type"] == "DiffCommand"]
+    left = run.log.column("cmd_left")
+    assert all(left[k] == v for k, v in diff)  # pivots command the thrusters directly
     modes = [m.data["mode"] for m in log.messages["/command"]]
     assert modes == [run.log.names[int(c)] for c in run.log.column("mode")]
     texts = [m.data.message for m in log.messages["/log"]]

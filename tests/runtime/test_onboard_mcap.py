@@ -13,6 +13,7 @@ from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
 from missionkit.links.mqtt_config import MqttLinkConfig
 from missionkit.links.mqtt_link import MqttLink
+from missionkit.runtime.mcaplog import CHANNELS
 from missionkit.runtime.mcapread import read_run
 from missionkit.runtime.onboard import RunLog
 from missionkit.runtime.onboard_mcap import ONBOARD_CHANNELS
@@ -99,3 +100,9 @@ def test_mqtt_link_taps_what_it_receives(tmp_path: Path) -> None:
     quiet = MqttLink(MqttLinkConfig(), on_traffic=broken)
     quiet._on_message(quiet._client, None, message)  # a failing tap is counted, not raised
     assert quiet.status.counts["callback_errors"] == 1
+
+
+def test_every_channel_is_documented() -> None:
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "logs.md").read_text(encoding="utf-8")
+    for topic, schema in (*CHANNELS.items(), *ONBOARD_CHANNELS.items()):
+        assert f"| `{topic}` | `{schema}`" in doc, topic
