@@ -229,6 +229,46 @@ def _pb_bytes(number: int, data: bytes) -> bytes:
     return _varint((number << 3) | 2) + _varint(len(data)) + data
 
 
+# Foxglove's FrameTransforms and LocationFix, the two per-tick Foxglove messages, are
+# encoded by hand as well (field numbers of Foxglove's schemas; the SDK's own schemas
+# go in the file): building them as SDK objects cost more than the rest of a tick's log.
+_V3 = struct.Struct("<BdBdBd")
+_QUAT = struct.Struct("<BdBdBdBd")
+_FIX = struct.Struct("<BdBdBdBd")
+
+
+def pb_timestamp(ns: int) -> bytes:
+    """A ``google.protobuf.Timestamp`` body of a time in nanoseconds."""
+    sec, nsec = divmod(ns, 1_000_000_000)
+    return (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nsec) if nsec else b"")
+
+
+def _frames(parent: str, child: str) -> bytes:
+    return _pb_bytes(2, parent.encode()) + _pb_bytes(3, child.encode())
+
+
+def pb_transform(stamp: bytes, frames: bytes, x: float, y: float,
+                 q: tuple[float, float, float, float]) -> bytes:
+    """One ``foxglove.FrameTransform`` inside a ``FrameTransforms`` (field 1, framed)."""
+    body = (b"\x0a" + _varint(len(stamp)) + stamp + frames
+            + b"\x22\x1b" + _V3.pack(0x09, x, 0x11, y, 0x19, 0.0)
+            + b"\x2a\x24" + _QUAT.pack(0x09, q[0], 0x11, q[1], 0x19, q[2], 0x21, q[3]))
+    return b"\x0a" + _varint(len(body)) + body
+
+
+def pb_location_fix(stamp: bytes, frame_id: bytes, lat: float, lon: float, alt: float,
+                    heading_rad: float) -> bytes:
+    """A ``foxglove.LocationFix`` (no covariance: type unknown)."""
+    return (b"\x32" + _varint(len(stamp)) + stamp + frame_id
+            + _FIX.pack(0x09, lat, 0x11, lon, 0x19, alt, 0x51, heading_rad))
+
+
+_MAP_LOCAL = _frames("map", "local")
+_LOCAL_BASE = _frames("local", "base_link")
+_LOCAL_TRUTH = _frames("local", "truth")
+_BASE_LINK = _pb_bytes(7, b"base_link")
+
+
 #: The ``/nav`` message: ``tick`` and every :class:`NavState` field, exact.
 NAV_PROTO = _ProtoRecord("missionkit.NavState", _NAV_FIELDS)
 #: The ``/truth`` message: ``tick`` and the true pose.
@@ -364,7 +404,7 @@ class McapRecorder(RunRecorder):
         self._ch: dict[str, Any] = {}
         self._frame: LocalFrame | None = None
         self._alt_m = 0.0
-        self._fixes: list[tuple[int, float, float, float]] = []
+        self._fixes: list[tuple[int, bytes, float, float, float]] = []
         self._batch: list[TickRecord] = []
         self._last_request: object = object()
         self._last_request_json = "null"
@@ -404,7 +444,7 @@ class McapRecorder(RunRecorder):
         compression = {"zstd": MCAPCompression.Zstd, "lz4": MCAPCompression.Lz4,
                        "none": None}[self.compression]
         options = MCAPWriteOptions(compression=compression, profile="",
-                                   compression_threads=0)
+                                   compression_threads=0, compression_level=1)
         context = foxglove.Context()
         try:
             writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=context,
@@ -412,15 +452,18 @@ class McapRecorder(RunRecorder):
         except Exception as exc:
             raise McapLogError(f"{self.path}: cannot write the MCAP log: {exc}") from exc
         self._context, self._writer, self._fm = context, writer, fm
-        kinds = {"foxglove.LocationFix": fc.LocationFixChannel,
-                 "foxglove.FrameTransforms": fc.FrameTransformsChannel,
-                 "foxglove.SceneUpdate": fc.SceneUpdateChannel,
+        kinds = {"foxglove.SceneUpdate": fc.SceneUpdateChannel,
                  "foxglove.PointCloud": fc.PointCloudChannel,
                  "foxglove.CompressedImage": fc.CompressedImageChannel,
                  "foxglove.Log": fc.LogChannel}
         for topic, name in CHANNELS.items():
             if name in kinds:
                 self._ch[topic] = kinds[name](topic, context=context)
+            elif name in ("foxglove.LocationFix", "foxglove.FrameTransforms"):
+                sdk = fm.LocationFix if name == "foxglove.LocationFix" else fm.FrameTransforms
+                self._ch[topic] = foxglove.Channel(topic, schema=sdk.get_schema(),
+                                                   message_encoding="protobuf",
+                                                   context=context).base
             elif name in _PROTO:
                 schema = foxglove.Schema(name=name, encoding="protobuf",
                                          data=_PROTO[name].descriptor_set())
@@ -456,7 +499,7 @@ class McapRecorder(RunRecorder):
             if data is not None:
                 writer.attach(log_time=0, create_time=0, name=name,
                               media_type="application/yaml", data=data)
-        self._static_tf = self._transform("map", "local", 0.0, 0.0, MAP_TO_LOCAL_QUATERNION, 0)
+        self._static_tf = pb_transform(b"", _MAP_LOCAL, 0.0, 0.0, MAP_TO_LOCAL_QUATERNION)
 
     def tick(self, record: TickRecord) -> None:
         """Take one control tick (written with its batch: see ``batch_ticks``)."""
@@ -488,16 +531,17 @@ class McapRecorder(RunRecorder):
         ch = self._ch
         nav = record.nav
         st = record.truth
-        transforms = [self._static_tf]
+        stamp = pb_timestamp(ns)
+        truth_tf = pb_transform(stamp, _LOCAL_TRUTH, st.x_m, st.y_m,
+                                pose_quaternion(st.psi_rad))
         if nav is not None:
             ch["/nav"].log(encode_nav(k, nav), ns, None)
-            self._fixes.append((ns, nav.x_m, nav.y_m, nav.heading_rad))
-            transforms.append(self._transform(
-                "local", "base_link", nav.x_m, nav.y_m,
-                pose_quaternion(nav.heading_rad, nav.pitch_rad, nav.roll_rad), ns))
-        transforms.append(self._transform("local", "truth", st.x_m, st.y_m,
-                                          pose_quaternion(st.psi_rad), ns))
-        self._log_transforms(transforms, ns)
+            self._fixes.append((ns, stamp, nav.x_m, nav.y_m, nav.heading_rad))
+            nav_tf = pb_transform(stamp, _LOCAL_BASE, nav.x_m, nav.y_m,
+                                  pose_quaternion(nav.heading_rad, nav.pitch_rad, nav.roll_rad))
+            ch["/tf"].log(self._static_tf + nav_tf + truth_tf, ns, None)
+        else:
+            ch["/tf"].log(self._static_tf + truth_tf, ns, None)
         ch["/tracks"].log(self._tracks_json(k, t, t_text, record.tracks), ns, None)
         request = record.request
         if request is not self._last_request:
@@ -567,36 +611,23 @@ class McapRecorder(RunRecorder):
 
     # -- message builders ---------------------------------------------------------------
 
-    def _transform(self, parent: str, child: str, x: float, y: float,
-                   q: tuple[float, float, float, float], ns: int) -> Any:
-        fm = self._fm
-        return fm.FrameTransform(
-            timestamp=fm.Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000),
-            parent_frame_id=parent, child_frame_id=child,
-            translation=fm.Vector3(x=x, y=y, z=0.0),
-            rotation=fm.Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
-
-    def _log_transforms(self, transforms: list[Any], ns: int) -> None:
-        self._ch["/tf"].log(self._fm.FrameTransforms(transforms=transforms), log_time=ns)
-
     def _flush_fixes(self) -> None:
         fixes, self._fixes = self._fixes, []
         if not fixes or self._frame is None or not self._ch:
             return
         import numpy as np
         import pymap3d
-        from foxglove.messages import LocationFix, Timestamp
 
         f = self._frame
-        arr = np.array([(x, y) for _, x, y, _ in fixes], dtype=float)
+        arr = np.array([(x, y) for _ns, _st, x, y, _h in fixes], dtype=float)
         lat, lon, _alt = pymap3d.ned2geodetic(arr[:, 0], arr[:, 1], 0.0, f.lat0_deg,
                                               f.lon0_deg, f.alt0_m)
-        channel = self._ch["/gnss"]
-        for (ns, _x, _y, heading), la, lo in zip(fixes, lat.tolist(), lon.tolist(), strict=True):
-            channel.log(LocationFix(
-                timestamp=Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000),
-                frame_id="base_link", latitude=la, longitude=lo, altitude=self._alt_m,
-                heading=heading % math.tau), log_time=ns)
+        log = self._ch["/gnss"].log
+        alt = self._alt_m
+        tau = math.tau
+        for (ns, stamp, _x, _y, heading), la, lo in zip(fixes, lat.tolist(), lon.tolist(),
+                                                       strict=True):
+            log(pb_location_fix(stamp, _BASE_LINK, la, lo, alt, heading % tau), ns, None)
 
     def _log_transition(self, tr: Transition) -> None:
         from foxglove.messages import Log, LogLevel, Timestamp

@@ -104,12 +104,20 @@ def test_decoded_content_matches_the_run(recorded: tuple[SimRun, Path, Any]) -> 
                             run.log.column("y_m")[has_nav], strict=True))[::250]:
         lx, ly = frame.to_local(m.data.latitude, m.data.longitude)
         assert math.hypot(lx - x, ly - y) < 1e-6
+        stamp = m.data.timestamp
+        assert stamp.seconds * 10**9 + stamp.nanos == m.log_time_ns
+        assert m.data.frame_id == "base_link" and m.data.altitude == 0.0
     tf = log.messages["/tf"][100].data.transforms
     assert [(t.parent_frame_id, t.child_frame_id) for t in tf] == [
         ("map", "local"), ("local", "base_link"), ("local", "truth")]
     k = log.messages["/tf"][100].log_time_ns
     (n100,) = [m.data for m in nav if m.log_time_ns == k]
     assert (tf[1].translation.x, tf[1].translation.y) == (n100["x_m"], n100["y_m"])
+    assert tf[1].timestamp.seconds * 10**9 + tf[1].timestamp.nanos == k
+    (fix,) = [m.data for m in log.messages["/gnss"] if m.log_time_ns == k]
+    assert fix.heading == n100["heading_rad"] % math.tau
+    q = tf[1].rotation
+    assert math.isclose(q.x**2 + q.y**2 + q.z**2 + q.w**2, 1.0)
     entities = {e.id: e for e in log.messages["/scene"][-1].data.entities}
     for o in run.objects:
         ball = entities[f"world/{o.id}"].spheres[0]
