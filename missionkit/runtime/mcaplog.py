@@ -5,9 +5,11 @@
                          seed=0, recorder=recorder)
 
 The file opens in Foxglove with no layout: Foxglove's well-known schemas (protobuf,
-written through foxglove-sdk) carry what its map, 3D, image and log panels show, and
-JSON channels (schema encoding ``jsonschema``) carry the rest for the plot and raw
-message panels and for :mod:`missionkit.runtime.replay`. :data:`CHANNELS` lists them;
+through foxglove-sdk; the per-tick ``/tf`` and ``/gnss`` packed here against the SDK's
+schemas, for speed) carry what its map, 3D, image and log panels show; flat protobuf
+records carry the exact ``/nav`` and ``/truth``, and JSON channels (schema encoding
+``jsonschema``) the rest, for the plot and raw message panels and for
+:mod:`missionkit.runtime.replay`. :data:`CHANNELS` lists them;
 ``docs/logs.md`` describes each. Log time is the simulated time in nanoseconds (the run
 starts at the epoch), the same as each message's own timestamp.
 
@@ -237,7 +239,7 @@ _QUAT = struct.Struct("<BdBdBdBd")
 _FIX = struct.Struct("<BdBdBdBd")
 
 
-def pb_timestamp(ns: int) -> bytes:
+def _pb_timestamp(ns: int) -> bytes:
     """A ``google.protobuf.Timestamp`` body of a time in nanoseconds."""
     sec, nsec = divmod(ns, 1_000_000_000)
     return (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nsec) if nsec else b"")
@@ -247,7 +249,7 @@ def _frames(parent: str, child: str) -> bytes:
     return _pb_bytes(2, parent.encode()) + _pb_bytes(3, child.encode())
 
 
-def pb_transform(stamp: bytes, frames: bytes, x: float, y: float,
+def _pb_transform(stamp: bytes, frames: bytes, x: float, y: float,
                  q: tuple[float, float, float, float]) -> bytes:
     """One ``foxglove.FrameTransform`` inside a ``FrameTransforms`` (field 1, framed)."""
     body = (b"\x0a" + _varint(len(stamp)) + stamp + frames
@@ -256,7 +258,7 @@ def pb_transform(stamp: bytes, frames: bytes, x: float, y: float,
     return b"\x0a" + _varint(len(body)) + body
 
 
-def pb_location_fix(stamp: bytes, frame_id: bytes, lat: float, lon: float, alt: float,
+def _pb_location_fix(stamp: bytes, frame_id: bytes, lat: float, lon: float, alt: float,
                     heading_rad: float) -> bytes:
     """A ``foxglove.LocationFix`` (no covariance: type unknown)."""
     return (b"\x32" + _varint(len(stamp)) + stamp + frame_id
@@ -499,7 +501,7 @@ class McapRecorder(RunRecorder):
             if data is not None:
                 writer.attach(log_time=0, create_time=0, name=name,
                               media_type="application/yaml", data=data)
-        self._static_tf = pb_transform(b"", _MAP_LOCAL, 0.0, 0.0, MAP_TO_LOCAL_QUATERNION)
+        self._static_tf = _pb_transform(b"", _MAP_LOCAL, 0.0, 0.0, MAP_TO_LOCAL_QUATERNION)
 
     def tick(self, record: TickRecord) -> None:
         """Take one control tick (written with its batch: see ``batch_ticks``)."""
@@ -531,13 +533,13 @@ class McapRecorder(RunRecorder):
         ch = self._ch
         nav = record.nav
         st = record.truth
-        stamp = pb_timestamp(ns)
-        truth_tf = pb_transform(stamp, _LOCAL_TRUTH, st.x_m, st.y_m,
+        stamp = _pb_timestamp(ns)
+        truth_tf = _pb_transform(stamp, _LOCAL_TRUTH, st.x_m, st.y_m,
                                 pose_quaternion(st.psi_rad))
         if nav is not None:
             ch["/nav"].log(encode_nav(k, nav), ns, None)
             self._fixes.append((ns, stamp, nav.x_m, nav.y_m, nav.heading_rad))
-            nav_tf = pb_transform(stamp, _LOCAL_BASE, nav.x_m, nav.y_m,
+            nav_tf = _pb_transform(stamp, _LOCAL_BASE, nav.x_m, nav.y_m,
                                   pose_quaternion(nav.heading_rad, nav.pitch_rad, nav.roll_rad))
             ch["/tf"].log(self._static_tf + nav_tf + truth_tf, ns, None)
         else:
@@ -627,7 +629,7 @@ class McapRecorder(RunRecorder):
         tau = math.tau
         for (ns, stamp, _x, _y, heading), la, lo in zip(fixes, lat.tolist(), lon.tolist(),
                                                        strict=True):
-            log(pb_location_fix(stamp, _BASE_LINK, la, lo, alt, heading % tau), ns, None)
+            log(_pb_location_fix(stamp, _BASE_LINK, la, lo, alt, heading % tau), ns, None)
 
     def _log_transition(self, tr: Transition) -> None:
         from foxglove.messages import Log, LogLevel, Timestamp

@@ -193,3 +193,16 @@ def test_not_a_log_is_a_clear_error(tmp_path: Path, recorded: tuple[SimRun, Path
     cut.write_bytes(data[: len(data) // 2])
     with pytest.raises(McapReadError, match="truncated"):
         read_run(cut)
+
+
+def test_sim_command_writes_the_log_into_the_run_folder(tmp_path: Path) -> None:
+    from missionkit.cli import main
+
+    out = tmp_path / "run"
+    args = ["sim", str(MISSION), "--world", str(WORLD), "--out", str(out), "--duration", "20",
+            "--no-plots", "-q"]
+    assert main(args) == 0
+    log = read_run(out / "run.mcap")
+    assert log.counts()["/state"] == sum(1 for _ in (out / "timeseries.csv").open()) - 1
+    assert main([*args, "--no-mcap"]) == 0
+    assert not (out / "run.mcap").exists()  # no stale log of the earlier run
