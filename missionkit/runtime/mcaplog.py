@@ -411,7 +411,8 @@ class McapRecorder(RunRecorder):
         self._last_request: object = object()
         self._last_request_json = "null"
         self._scene_key: object = None
-        self._last_frames: dict[str, int] = {}
+        # the frames last written (kept alive, so `is` tells a new frame from the same one)
+        self._last_frames: dict[str, Any] = {}
         self._objects: tuple[Any, ...] = ()
         self._static_tf: Any = None
         self._fm: Any = None
@@ -712,12 +713,12 @@ class McapRecorder(RunRecorder):
 
         stamp = Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
         image = frames.get("camera")
-        if image is not None and self._last_frames.get("camera") != id(image):
-            self._last_frames["camera"] = id(image)
+        if image is not None and self._last_frames.get("camera") is not image:
+            self._last_frames["camera"] = image
             self._ch["/camera"].log(camera_message(image, stamp, self.jpeg_quality), log_time=ns)
         points = frames.get("lidar")
-        if points is not None and self._last_frames.get("lidar") != id(points):
-            self._last_frames["lidar"] = id(points)
+        if points is not None and self._last_frames.get("lidar") is not points:
+            self._last_frames["lidar"] = points
             self._ch["/lidar"].log(point_cloud_message(points, stamp), log_time=ns)
 
 

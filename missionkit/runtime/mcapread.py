@@ -16,7 +16,7 @@ module decodes itself. A missing, empty, truncated or non-MCAP file raises
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -155,12 +155,15 @@ def _flat(name: str, data: bytes, where: str) -> dict[str, Any]:
     return out
 
 
-def read_run(path: str | Path, *, decode_protobuf: bool = False) -> RunLogFile:
-    """Read a whole run log.
+def read_run(path: str | Path, *, decode_protobuf: bool = False,
+             topics: Iterable[str] | None = None) -> RunLogFile:
+    """Read a run log.
 
     Args:
         path: The ``.mcap`` file.
         decode_protobuf: Decode Foxglove's protobuf messages (else raw bytes).
+        topics: Read only these topics' messages (all if None; ``schemas``, metadata
+            and attachments are always read whole).
 
     Raises:
         McapReadError: Missing, empty, truncated or not an MCAP file, or a message that
@@ -187,14 +190,14 @@ def read_run(path: str | Path, *, decode_protobuf: bool = False) -> RunLogFile:
         raise McapReadError(f"{p}: truncated MCAP file ({size} bytes, no footer: the writer "
                             "did not finish)")
     try:
-        return _read(p, decode_protobuf)
+        return _read(p, decode_protobuf, None if topics is None else list(topics))
     except McapReadError:
         raise
     except Exception as exc:
         raise McapReadError(f"{p}: unreadable MCAP file: {type(exc).__name__}: {exc}") from None
 
 
-def _read(p: Path, decode_protobuf: bool) -> RunLogFile:
+def _read(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFile:
     from mcap.reader import make_reader
 
     out = RunLogFile(p)
@@ -215,7 +218,10 @@ def _read(p: Path, decode_protobuf: bool) -> RunLogFile:
             out.metadata[rec.name] = dict(rec.metadata)
         for att in reader.iter_attachments():
             out.attachments[att.name] = bytes(att.data)
-        for schema, channel, message in reader.iter_messages(log_time_order=True):
+        # in file order (log-time ordering across chunks is slow in the pure-Python
+        # reader); each topic is sorted by log time below
+        for schema, channel, message in reader.iter_messages(topics=topics,
+                                                             log_time_order=False):
             name = schema.name if schema is not None else ""
             out.schemas.setdefault(channel.topic, name)
             enc = channel.message_encoding
@@ -237,4 +243,10 @@ def _read(p: Path, decode_protobuf: bool) -> RunLogFile:
                 data = bytes(message.data)
             out.messages.setdefault(channel.topic, []).append(
                 LoggedMessage(message.log_time, name, enc, data))
+    for msgs in out.messages.values():
+        msgs.sort(key=_log_time)
     return out
+
+
+def _log_time(m: LoggedMessage) -> int:
+    return m.log_time_ns

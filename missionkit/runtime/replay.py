@@ -332,7 +332,7 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
     parsed = parse_overrides(given)
     path = _log_path(source)
     try:
-        log = read_run(path)
+        log = read_run(path, topics=("/run", "/nav", "/tracks", "/command", "/state"))
         info = log.run_info()
         ticks = list(log.ticks())
     except McapReadError as exc:
@@ -348,6 +348,8 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
     world = engine.world
     engine.send("start")
     differing = 0
+    last_request: object = object()
+    request_json = "null"
     first: Difference | None = None
     listed: list[Difference] = []
     for tick in ticks:
@@ -365,7 +367,9 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
         except (GuidanceError, EngineError) as exc:
             raise ReplayError(f"tick {tick.index} (t={tick.t_s:.3f} s): the replay failed in "
                               f"state {engine.state}: {type(exc).__name__}: {exc}") from None
-        request_json = encode_request(res.request if res is not None else None)
+        request = res.request if res is not None else None
+        if request is not last_request:  # the engine hands the same request on
+            last_request, request_json = request, encode_request(request)
         output = json.loads(encode_output(tick.index, out, request_json))
         diffs = _compare(tick, engine.state, output.get("request"), output, tolerance)
         if diffs:
