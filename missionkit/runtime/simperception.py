@@ -168,8 +168,9 @@ class TrackLevelPerception:
     colour swapped with ``colour_error_probability`` for another of the world's
     colours; a Poisson number (mean ``false_alarms_per_frame``) of spurious detections
     falls uniformly in the disc of ``range_m``. They go to a default
-    :class:`~missionkit.perception.tracking.Tracker` as ``"fused"`` detections; like
-    the onboard loop, the tracker is updated at every call (empty between frames).
+    :class:`~missionkit.perception.tracking.Tracker` as ``"fused"`` detections, one
+    update per frame at the frame's time; like the onboard loop, a call without a
+    frame updates it with nothing, so confirmation and holds count control ticks.
 
     Args:
         objects: The run's balls.
@@ -234,14 +235,17 @@ class TrackLevelPerception:
     def tracks(self, t_s: float, truth: VesselState, nav: NavState | None
                ) -> list[TrackedObject]:
         detections: list[LocalDetection] = []
+        out: list[TrackedObject] | None = None
         while self._next_t_s <= t_s + _EPS_S:
             frame_t = self._next_t_s
             self.n_frames += 1
             self._next_t_s = self.n_frames * self._period_s
-            if not self.dropout.lost(frame_t):
-                detections.extend(self._frame(frame_t, truth.x_m, truth.y_m))
+            frame = [] if self.dropout.lost(frame_t) else self._frame(frame_t, truth.x_m,
+                                                                       truth.y_m)
+            detections.extend(frame)
+            out = self.tracker.update(frame, frame_t)  # one update per frame
         self.last_detections = detections
-        return self.tracker.update(detections, t_s)
+        return out if out is not None else self.tracker.update([], t_s)
 
 
 def _perception_file(vessel: VesselParams, vessel_path: str | None) -> Path:

@@ -190,3 +190,17 @@ def test_task3_closed_loop_through_the_tracker_circles_both_yellow_balls() -> No
         assert 1.5 < float(np.min(np.hypot(x - bx, y - by))) < 6.0
     for bx, by in ((45.0, -5.0), (80.0, 12.0)):  # black balls kept clear of
         assert float(np.min(np.hypot(x - bx, y - by))) > 2.5
+
+
+def test_frames_faster_than_the_control_rate_update_the_tracker_one_by_one() -> None:
+    # 30 Hz frames, 10 Hz calls: three frames a call, each its own tracker update, so
+    # one noisy ball stays one track (not three tracks of one call's detections).
+    cfg = PerceptionSim(mode="tracks", rate_hz=30.0, position_sigma_m=1.0)
+    p = TrackLevelPerception(BALLS[:1], cfg, seed=9)
+    for k in range(100):
+        tracks = p.tracks(0.1 * k, VesselState(), None)
+        times = [d.t_s for d in p.last_detections]
+        want = [0.0] if k == 0 else [0.1 * k - 2 / 30, 0.1 * k - 1 / 30, 0.1 * k]
+        assert times == pytest.approx(want, abs=1e-9)
+    assert p.n_frames == 298
+    assert len([t for t in tracks if t.confirmed]) == 1
