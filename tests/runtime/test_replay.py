@@ -120,3 +120,14 @@ def test_cli_folder_json_and_errors(folder: tuple[Path, SimRun, Any],
     bad.write_text(MISSION.read_text(encoding="utf-8").replace("initial: S0", "initial: S9"))
     assert main(["replay", str(out), "--mission", str(bad)]) == 2
     assert "S9" in capsys.readouterr().err
+
+
+def test_tolerance_covers_numeric_differences_only(folder: tuple[Path, SimRun, Any]) -> None:
+    out, _run, _log = folder
+    # a heading gain changes the commands but none of the mission's decisions
+    loose = replay_run(out, overrides=["guidance.kp=1.2"], tolerance=10.0)
+    assert loose.identical
+    # a different engage distance changes the state: no tolerance hides that
+    assert not replay_run(out, overrides=["engage=8 m"], tolerance=10.0).identical
+    with pytest.raises(ReplayError, match="tolerance"):
+        replay_run(out, tolerance=-1.0)
