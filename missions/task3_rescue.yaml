@@ -92,6 +92,8 @@ states:
             points: $orbit_points
             radius: $orbit_radius
             direction: auto
+            speed: 1.0 m/s      # slower than the sweep: a 4 m circle is tighter than the
+                                # boat turns at 1.5 m/s
 
 transitions:
   - {from: S0, to: rescue, on: start}                     # start command (enters S1)

@@ -3,8 +3,9 @@
 Plans detour points around the target ball relative to the interrupted plan's
 direction: `left` passes it on its left (the ball stays to starboard), `right`
 on its right, `around` passes it on its left and circles it once clockwise (the
-ball to starboard) on six points 1.5 x the clearance out, then goes on along the course. Marks the ball `mark` (default `passed`) and succeeds at the last
-point; the state after it goes back to the interrupted plan.
+ball to starboard) on six points 1.5 x the clearance out, then goes on along the
+course. Marks the ball `mark` (default `passed`) and succeeds at the last point;
+the state after it goes back to the interrupted plan.
 """
 
 from __future__ import annotations

@@ -35,6 +35,8 @@ class _TargetLegs(ActionBehaviour):
 
     def _begin(self, target: TrackedObject, points: list[XY], first_numbered: int) -> None:
         key = (self.plugin, target.id, next(_entries))
+        # No point of the plan in another ball's keep-clear zone.
+        points = [self.world.outside_zones(p, ignore=target.id) for p in points]
         self.plan = self.world.plan(key, tuple(points), first_numbered)
         self.target = target
         self.world.lock(target)
@@ -106,7 +108,7 @@ class Orbit(_TargetLegs):
         else:
             clockwise = p.direction == "clockwise"
         bearing = math.atan2(nav.y_m - centre[1], nav.x_m - centre[0])
-        points = planning.orbit(centre, p.radius, p.points, bearing, clockwise)
+        points = planning.orbit(centre, p.radius, p.points, bearing, clockwise, p.overlap)
         self._begin(target, [(nav.x_m, nav.y_m), *points], first_numbered=1)
         self.feedback_message = (
             f"circling ball {target.id} {'clockwise' if clockwise else 'anticlockwise'}"

@@ -2,20 +2,22 @@
 
 Plans `points` waypoints on a circle of `radius` around the target ball (the one
 the state before locked, else the nearest open ball of `colour`), the last
-waypoint back at the bearing the boat came from, so the track winds once around
-the ball. `direction: auto` goes anticlockwise when the ball lies left of the
-interrupted path and clockwise when right (paper S4). When the last waypoint is
+waypoint `overlap` (30 deg) past the bearing the boat came from, so the track has
+wound once around the ball by the time the last waypoint counts as reached (within
+the victory radius, short of it). `direction: auto` goes anticlockwise when the ball
+lies left of the interrupted path and clockwise when right (paper S4). When the last waypoint is
 reached (`arrived(5)` for 5 points) the ball is marked `mark` (default
 `rescued`) and is never chased again.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Colour, Length
+from missionkit.engine.plugin import ActionSpec, Angle, Colour, Length
 
 from ._common import Underway
 
@@ -26,6 +28,11 @@ class OrbitParams(Underway):
     colour: Colour = Field("yellow", description="colour of the target ball")
     points: int = Field(5, ge=3, le=72, description="waypoints on the circle")
     radius: Length = Field(4.0, gt=0, description="circle radius around the ball centre")
+    overlap: Angle = Field(
+        math.radians(30.0), ge=0.0, le=math.pi,
+        description="how far past the starting bearing the last waypoint lies, so the "
+        "track has wound a full turn when it counts as reached",
+    )
     direction: Literal["auto", "clockwise", "anticlockwise"] = Field(
         "auto",
         description="`auto`: anticlockwise when the ball is left of the path, clockwise "

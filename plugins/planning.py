@@ -91,20 +91,26 @@ def side_of(point: XY, a: XY, b: XY) -> float:
 
 
 def orbit(
-    centre: XY, radius_m: float, n: int, start_bearing_rad: float, clockwise: bool
+    centre: XY, radius_m: float, n: int, start_bearing_rad: float, clockwise: bool,
+    overlap_rad: float = 0.0,
 ) -> list[XY]:
-    """``n`` points on a circle, the last back at ``start_bearing_rad`` (one full turn).
+    """``n`` points on a circle, the last back at ``start_bearing_rad`` (one full turn)
+    plus ``overlap_rad`` beyond it.
 
     Args:
         start_bearing_rad: Bearing from the centre of the point the circle starts
             (and ends) at, clockwise from north - usually the boat's bearing.
         clockwise: Direction around the centre as seen from above.
+        overlap_rad: How far past the start the last point lies, so the track has
+            wound a whole turn when the last point counts as reached (a victory
+            radius short of it).
     """
     s = 1.0 if clockwise else -1.0
+    sweep = 2 * math.pi + overlap_rad
     return [
         (
-            centre[0] + radius_m * math.cos(start_bearing_rad + s * 2 * math.pi * k / n),
-            centre[1] + radius_m * math.sin(start_bearing_rad + s * 2 * math.pi * k / n),
+            centre[0] + radius_m * math.cos(start_bearing_rad + s * sweep * k / n),
+            centre[1] + radius_m * math.sin(start_bearing_rad + s * sweep * k / n),
         )
         for k in range(1, n + 1)
     ]

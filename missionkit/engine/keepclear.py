@@ -23,6 +23,8 @@ from missionkit.guidance.requests import ApproachPoint, FollowLegs, GuidanceRequ
 from .world import TrackedObject, World
 
 XY = tuple[float, float]
+#: Two requests whose goals are closer than this are the same goal re-planned.
+INTENT_SAME_M = 3.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,18 +85,19 @@ class KeepClear:
         boat = (nav.x_m, nav.y_m)
         det = self._detour
         if det is not None:
-            if det.original != original:
+            if not _same_intent(det.original, original, world):
                 self._detour = None  # the action changed its mind; judge afresh
-            elif math.dist(boat, det.point) < self.reached_m or _passed(boat, det):
-                self._detour = None
-                return self._resume(original, request, world)
-            elif det.pivot is not None:
-                err = abs(math.remainder(det.pivot.heading_rad - nav.heading_rad, 2 * math.pi))
-                if err > self.pivot_done_rad:
-                    return det.pivot
-                det.pivot = None
-                return det.request
             else:
+                det.original = original  # the same goal, re-planned on a newer fix
+                if math.dist(boat, det.point) < self.reached_m or _passed(boat, det):
+                    self._detour = None
+                    return self._resume(original, request, world)
+                if det.pivot is not None:
+                    err = abs(math.remainder(det.pivot.heading_rad - nav.heading_rad,
+                                             2 * math.pi))
+                    if err > self.pivot_done_rad:
+                        return det.pivot
+                    det.pivot = None
                 return det.request
         target = _target_point(request, world)
         if target is None:
@@ -139,14 +142,18 @@ class KeepClear:
     ) -> tuple[TrackedObject, float] | None:
         best: tuple[float, TrackedObject, float] | None = None
         for rule in self.rules:
-            for track in world.tracks.values():
-                if track.colour != rule.colour or not track.confirmed:
+            for track in world.obstacles():
+                if track.colour != rule.colour:
                     continue
                 centre = (track.x_m, track.y_m)
                 if math.dist(centre, target) < rule.clearance_m:
                     continue  # the goal itself is inside the zone: nothing to bend around
                 s, d = _segment_distance(centre, boat, target)
-                if d < rule.clearance_m and 0.0 < s < 1.0 and (best is None or s < best[0]):
+                if d >= rule.clearance_m or s >= 1.0:
+                    continue
+                if s == 0.0 and _leaving(boat, target, centre):
+                    continue  # inside the zone already, and heading out of it
+                if best is None or s < best[0]:
                     best = (s, track, rule.clearance_m)
         return None if best is None else (best[1], best[2])
 
@@ -166,6 +173,8 @@ class KeepClear:
             nx, ny, norm = -ty, tx, 1.0
         k = (clearance + self.margin_m) / norm
         side = (centre[0] + nx * k, centre[1] + ny * k)
+        if s == 0.0:  # inside the zone: out to its edge first, square to the object
+            return side, (side[0] + clearance * tx, side[1] + clearance * ty)
         return (
             (side[0] - clearance * tx, side[1] - clearance * ty),
             (side[0] + clearance * tx, side[1] + clearance * ty),
@@ -183,6 +192,22 @@ def _target_point(request: GuidanceRequest, world: World) -> XY | None:
         leg = min(leg, len(request.waypoints) - 2)
         return request.waypoints[leg + 1]
     return None
+
+
+def _same_intent(a: GuidanceRequest, b: GuidanceRequest, world: World) -> bool:
+    """Whether two requests of an action aim at the same place (a re-plan on a newer fix
+    of the same ball moves it by centimetres; a new goal moves it by metres)."""
+    if a == b:
+        return True
+    if type(a) is not type(b):
+        return False
+    pa, pb = _target_point(a, world), _target_point(b, world)
+    return pa is not None and pb is not None and math.dist(pa, pb) < INTENT_SAME_M
+
+
+def _leaving(boat: XY, target: XY, centre: XY) -> bool:
+    return (target[0] - boat[0]) * (boat[0] - centre[0]) + (
+        target[1] - boat[1]) * (boat[1] - centre[1]) > 0.0
 
 
 def _speed_of(request: GuidanceRequest) -> float:

@@ -20,8 +20,14 @@ from missionkit.perception.types import TrackedObject
 
 NAN = math.nan
 DONE_STATUSES = frozenset({"rescued", "passed"})
+#: A track this close to where a ball was marked (and of a compatible colour) is that
+#: ball under a new track id: trackers renumber a ball they lost sight of for a while.
+MARK_RADIUS_M = 3.0
+#: `seen(c)` counts a track predicted through a dropout only this long after its last
+#: real detection (so a target declared lost is not "seen" again until it is detected).
+SEEN_HOLD_S = 2.0
 
-__all__ = ["DONE_STATUSES", "Plan", "TrackedObject", "World"]
+__all__ = ["DONE_STATUSES", "MARK_RADIUS_M", "SEEN_HOLD_S", "Plan", "TrackedObject", "World"]
 
 
 @dataclass
@@ -65,13 +71,27 @@ class Plan:
 
 
 class World:
-    """The blackboard's content and the trigger context."""
+    """The blackboard's content and the trigger context.
+
+    Balls do not move, but their track ids do: a tracker that loses sight of a ball for
+    longer than its hold starts a new track when it sees it again. So the world model
+    remembers *places*: where each ball was when it was marked (rescued, passed), kept
+    up to date while its track lives; a new track within :data:`MARK_RADIUS_M` of a
+    marked place, of a compatible colour, gets that mark (the ball is not chased twice).
+    It also remembers every confirmed track as a *landmark* after the tracker drops it,
+    until a live track of the same colour takes its place, so keep-clear zones hold for
+    objects out of sight.
+    """
 
     def __init__(self) -> None:
         self.t_s = 0.0
         self.nav: NavState | None = None
         self.tracks: dict[int, TrackedObject] = {}
         self.status: dict[int, str] = {}
+        self.places: dict[int, tuple[float, float, str | None, str]] = {}
+        self.landmarks: dict[int, TrackedObject] = {}
+        #: The mission's keep-clear zones as (colour, clearance_m), set by the engine.
+        self.zones: tuple[tuple[str, float], ...] = ()
         self.plans: dict[object, Plan] = {}
         self.active_plan: Plan | None = None
         self.last_plan: Plan | None = None
@@ -91,10 +111,72 @@ class World:
 
     def update_tracks(self, tracks: Iterable[TrackedObject]) -> None:
         """Replace the tracked objects with the tracker's current list."""
-        self.tracks = {t.id: t for t in tracks}
-        target = self.tracks.get(self.target_id) if self.target_id is not None else None
+        self.tracks = live = {t.id: t for t in tracks}
+        target = live.get(self.target_id) if self.target_id is not None else None
         if target is not None:
             self.target_last_detection_t_s = target.last_detection_t_s
+        places, landmarks = self.places, self.landmarks
+        for t in live.values():
+            if t.confirmed:
+                landmarks[t.id] = t
+                place = places.get(t.id)
+                if place is not None:
+                    places[t.id] = (t.x_m, t.y_m, place[2], place[3])
+        if len(landmarks) > len(live):
+            for ident in [i for i in landmarks if i not in live]:
+                old = landmarks[ident]
+                if any(t.confirmed and t.colour == old.colour
+                       and math.hypot(t.x_m - old.x_m, t.y_m - old.y_m) < MARK_RADIUS_M
+                       for t in live.values()):
+                    del landmarks[ident]  # a live track of this ball took its place
+
+    def obstacles(self) -> list[TrackedObject]:
+        """Confirmed live tracks, then the landmarks of balls out of sight."""
+        live = [t for t in self.tracks.values() if t.confirmed]
+        return live + [t for i, t in self.landmarks.items() if i not in self.tracks]
+
+    def outside_zones(self, point: tuple[float, float], ignore: int | None = None,
+                      margin_m: float = 0.5) -> tuple[float, float]:
+        """``point``, pushed straight out of every keep-clear zone it lies in (to the
+        clearance plus ``margin_m``), ignoring the object ``ignore`` (a plan's own ball).
+
+        Plans made around one ball (an orbit, a pass) use it so that none of their
+        points lies in another ball's zone, where the keep-clear filter cannot bend a
+        leg (the goal itself would be inside) and the boat would fly right up to it.
+        """
+        if not self.zones:
+            return point
+        x, y = point
+        for obj in self.obstacles():
+            if obj.id == ignore:
+                continue
+            for colour, clearance in self.zones:
+                if obj.colour != colour:
+                    continue
+                need = clearance + margin_m
+                dx, dy = x - obj.x_m, y - obj.y_m
+                d = math.hypot(dx, dy)
+                if d < need:
+                    if d < 1e-9:
+                        dx, dy, d = 1.0, 0.0, 1.0
+                    x, y = obj.x_m + dx * need / d, obj.y_m + dy * need / d
+        return (x, y)
+
+    def status_of(self, track: TrackedObject) -> str | None:
+        """The track's mark, or the mark of the place it is at (the same ball, new id)."""
+        status = self.status.get(track.id)
+        if status is not None:
+            return status
+        for key, (x, y, colour, mark) in self.places.items():
+            if (colour is None or track.colour is None or colour == track.colour) and (
+                math.hypot(track.x_m - x, track.y_m - y) < MARK_RADIUS_M
+            ):
+                # One place per ball: it moves to the new track, which keeps it current.
+                del self.places[key]
+                self.places[track.id] = (track.x_m, track.y_m, colour, mark)
+                self.status[track.id] = mark
+                return mark
+        return None
 
     def plan(self, key: object, waypoints: tuple[tuple[float, float], ...],
              first_numbered: int = 0) -> Plan:
@@ -109,6 +191,9 @@ class World:
 
     def mark(self, track_id: int, status: str) -> None:
         self.status[track_id] = status
+        track = self.tracks.get(track_id) or self.landmarks.get(track_id)
+        if track is not None:
+            self.places[track_id] = (track.x_m, track.y_m, track.colour, status)
         if self.target_id == track_id:
             self.target_id = None
 
@@ -121,7 +206,7 @@ class World:
             for t in self.tracks.values()
             if t.confirmed
             and (colour is None or t.colour == colour)
-            and self.status.get(t.id) not in DONE_STATUSES
+            and self.status_of(t) not in DONE_STATUSES
         ]
 
     def nearest(self, colour: str | None) -> TrackedObject | None:
@@ -136,7 +221,7 @@ class World:
         if self.target_id is not None:
             t = self.tracks.get(self.target_id)
             if t is not None and (colour is None or t.colour == colour) and (
-                self.status.get(t.id) not in DONE_STATUSES
+                self.status_of(t) not in DONE_STATUSES
             ):
                 return t
         return self.nearest(colour)
@@ -223,7 +308,8 @@ class World:
     # -- the trigger vocabulary: functions ------------------------------------------------
 
     def seen(self, colour: str) -> bool:
-        return bool(self.open_tracks(colour))
+        t_s = self.t_s
+        return any(t_s - t.last_detection_t_s <= SEEN_HOLD_S for t in self.open_tracks(colour))
 
     def lost(self, colour: str) -> float:
         if self.target_id is not None and (

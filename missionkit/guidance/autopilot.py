@@ -19,7 +19,13 @@ from missionkit.guidance.angles import TWO_PI, wrap_pi
 from missionkit.guidance.config import AutopilotConfig
 from missionkit.guidance.errors import ControlError, RequestError
 from missionkit.guidance.los import CourseLaw, CourseSmoother, make_course_law
-from missionkit.guidance.mixing import CtrlCommand, DiffCommand, mix, turn_in_place
+from missionkit.guidance.mixing import (
+    CtrlCommand,
+    DiffCommand,
+    mix,
+    thrust_balanced_speed,
+    turn_in_place,
+)
 from missionkit.guidance.path import PathManager
 from missionkit.guidance.pid import HeadingPID, PIDGains
 from missionkit.guidance.requests import (
@@ -201,6 +207,8 @@ class Autopilot:
 
     def _ctrl(self, speed: float, turn: float) -> CtrlCommand | DiffCommand:
         self._pivot_dir = 0.0
+        if self.config.reverse_thrust_ratio < 1.0:
+            speed = thrust_balanced_speed(speed, turn, self.config.reverse_thrust_ratio)
         if self.config.output == "diff":
             left, right = mix(speed, turn)
             return DiffCommand(left, right, self.config.priority)
@@ -215,7 +223,11 @@ class Autopilot:
             error += math.copysign(TWO_PI, self._pivot_dir)
         self._pivot_dir = 1.0 if error >= 0.0 else -1.0
         effort = min(c.pivot_max_effort, max(c.pivot_min_effort, c.pivot_gain_per_rad * abs(error)))
-        return turn_in_place(self._pivot_dir * effort, c.priority)
+        # Propellers push less astern than ahead, so a bare pivot creeps forward (about
+        # 0.35 m/s on the IIVC catamaran): hold the surge near zero with a common mode.
+        limit = c.pivot_max_surge
+        surge = max(-limit, min(limit, -c.pivot_surge_gain_per_mps * nav.u_mps))
+        return turn_in_place(self._pivot_dir * effort, c.priority, surge)
 
     def _measured_angle(self, nav: NavState) -> float:
         c = self.config

@@ -30,11 +30,18 @@ class AutopilotConfig:
         course_rate_limit_rps: If set, rate limit on the desired course, which spreads
             the step at a waypoint switch; None (paper) passes it straight through.
         speed_table: Vessel table ``((speed_mps, command), ...)`` for feed-forward.
+        reverse_thrust_ratio: Astern over ahead thrust at the same propeller speed (the
+            vessel's ``thrust_coeff_reverse / thrust_coeff_forward``). Below 1 a turn
+            command pushes the boat ahead as well; the autopilot then lowers the speed
+            command so the thrusters' net push is the one the speed asks for (1: off).
         speed_kp: Surge PI proportional gain, command per m/s.
         speed_ki: Surge PI integral gain, command per m.
         pivot_max_effort: Largest differential command when turning in place.
         pivot_min_effort: Smallest one (to overcome the thruster dead band).
         pivot_gain_per_rad: Pivot effort per radian of heading error.
+        pivot_surge_gain_per_mps: Common-mode command per m/s of surge while pivoting,
+            against the creep ahead of propellers weaker astern (0 turns it off).
+        pivot_max_surge: Largest common-mode command of that surge hold.
         pivot_angle_rad: ApproachPoint / HoldPosition pivot first when the bearing error
             is above this (ArduPilot's WP_PIVOT_ANGLE, 60 deg).
         max_lateral_accel_mps2: a_max of the corner speed limit ``sqrt(a_max r)``.
@@ -61,11 +68,14 @@ class AutopilotConfig:
     course_feedback_min_sog_mps: float = 0.3
     course_rate_limit_rps: float | None = None
     speed_table: tuple[tuple[float, float], ...] = DEFAULT_SPEED_TABLE
+    reverse_thrust_ratio: float = 1.0
     speed_kp: float = 0.3
     speed_ki: float = 0.05
     pivot_max_effort: float = 0.6
     pivot_min_effort: float = 0.2
     pivot_gain_per_rad: float = 1.0
+    pivot_surge_gain_per_mps: float = 1.0
+    pivot_max_surge: float = 0.4
     pivot_angle_rad: float = math.radians(60.0)
     max_lateral_accel_mps2: float = 0.5
     corner_slowdown_m: float = 10.0
@@ -103,6 +113,8 @@ class AutopilotConfig:
             "speed_kp",
             "speed_ki",
             "pivot_min_effort",
+            "pivot_surge_gain_per_mps",
+            "pivot_max_surge",
             "min_corner_speed_mps",
             "min_approach_speed_mps",
         ):
@@ -121,6 +133,11 @@ class AutopilotConfig:
             )
         if self.output not in ("ctrl", "diff"):
             raise ControlError(f"AutopilotConfig.output must be ctrl|diff, got {self.output!r}")
+        if not 0.05 <= self.reverse_thrust_ratio <= 1.0:
+            raise ControlError(
+                "AutopilotConfig.reverse_thrust_ratio must be in [0.05, 1], "
+                f"got {self.reverse_thrust_ratio!r}"
+            )
         if not self.pivot_min_effort <= self.pivot_max_effort <= 1.0:
             raise ControlError("AutopilotConfig: need pivot_min_effort <= pivot_max_effort <= 1")
         if not (isinstance(self.priority, int) and 0 <= self.priority <= 255):

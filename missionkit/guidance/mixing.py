@@ -91,6 +91,35 @@ def mix(speed: float, turn: float) -> tuple[float, float]:
     return s + t, s - t
 
 
+def thrust_balanced_speed(speed: float, turn: float, reverse_thrust_ratio: float) -> float:
+    """The speed command that, mixed with ``turn``, pushes as ``speed`` alone would.
+
+    With thrust ``k n^2`` ahead and ``rho^2 k n^2`` astern (``rho^2`` the reverse
+    thrust ratio), thrusters at ``s + t`` and ``s - t`` push ``(s + t)^2 - rho^2 (t -
+    s)^2`` (in units of the ahead coefficient) while the reverse side runs astern; the
+    same push as both at ``speed`` is ``2 speed^2``. This solves that quadratic for
+    ``s``. With ``rho^2 = 1`` (or no turn, or one thruster not astern) it returns
+    ``speed``. The result is limited to the room the turn leaves (``1 - |turn|``).
+
+    Raises:
+        ControlError: An input is NaN.
+    """
+    s0 = clamp_unit(speed)
+    t = abs(clamp_unit(turn))
+    r2 = reverse_thrust_ratio
+    if r2 >= 1.0 or t == 0.0 or s0 < 0.0:
+        return s0
+    a = 1.0 - r2
+    b = 2.0 * t * (1.0 + r2)
+    c = t * t * (1.0 - r2) - 2.0 * s0 * s0
+    disc = b * b - 4.0 * a * c
+    s = (-b + math.sqrt(disc)) / (2.0 * a) if disc >= 0.0 else s0
+    if s >= t:  # both thrusters ahead: no asymmetry to balance
+        return s0
+    room = 1.0 - t
+    return max(-room, min(room, s))
+
+
 def ctrl_to_diff(ctrl: CtrlCommand) -> DiffCommand:
     """Convert a /Ctrl command to the equivalent /Diff command (same priority)."""
     left, right = mix(ctrl.speed, ctrl.turn)
@@ -106,18 +135,22 @@ def diff_to_ctrl(diff: DiffCommand) -> CtrlCommand:
     )
 
 
-def turn_in_place(turn: float, priority: int = 1) -> DiffCommand:
-    """Pivot command: one thruster forward, the other reversed, no net surge demand.
+def turn_in_place(turn: float, priority: int = 1, surge: float = 0.0) -> DiffCommand:
+    """Pivot command: one thruster forward, the other reversed.
 
     Args:
         turn: -1 .. 1, positive pivots to starboard (left forward, right astern).
         priority: Priority byte of the command.
+        surge: Common-mode part added to both thrusters (-1 .. 1): 0 demands no net
+            surge; the autopilot sets it against the creep of propellers that push
+            less astern than ahead.
 
     Returns:
-        ``DiffCommand(turn, -turn)`` (clamped).
+        ``DiffCommand(turn + surge, -turn + surge)`` (each clamped).
 
     Raises:
-        ControlError: ``turn`` is NaN.
+        ControlError: ``turn`` or ``surge`` is NaN.
     """
     t = clamp_unit(turn)
-    return DiffCommand(t, -t, priority)
+    b = clamp_unit(surge)
+    return DiffCommand(clamp_unit(t + b), clamp_unit(-t + b), priority)

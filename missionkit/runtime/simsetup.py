@@ -54,7 +54,7 @@ def autopilot_for_vessel(
     mission: Mission, vessel: VesselParams, overrides: Mapping[str, Any] | None = None
 ) -> Autopilot:
     """The mission's autopilot (as ``testing.runner.autopilot_for``) with the vessel's
-    speed table as the surge feed-forward.
+    speed table as the surge feed-forward and its astern/ahead thrust ratio.
 
     Args:
         mission: The validated mission (its ``guidance`` section).
@@ -72,6 +72,8 @@ def autopilot_for_vessel(
         if vessel.speed_table:
             table = SpeedTable.from_command_speed(vessel.speed_table)
             config = replace(config, speed_table=table.pairs)
+        ratio = vessel.thrust_coeff_reverse / vessel.thrust_coeff_forward
+        config = replace(config, reverse_thrust_ratio=min(1.0, ratio))
         if overrides:
             config = replace(config, **overrides)
     except (TypeError, ControlError) as exc:

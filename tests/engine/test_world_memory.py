@@ -1,0 +1,99 @@
+"""The world model's memory: marks kept by place across track ids, landmarks out of
+sight for keep-clear, `seen` after a declared loss, plans pushed out of zones."""
+
+from __future__ import annotations
+
+import math
+
+from missionkit.engine.keepclear import KeepClear, KeepClearRule
+from missionkit.engine.world import MARK_RADIUS_M, SEEN_HOLD_S, TrackedObject, World
+from missionkit.guidance.requests import ApproachPoint, FollowLegs
+from missionkit.guidance.state import NavState
+
+
+def world(*tracks: TrackedObject, x: float = 0.0, y: float = 0.0, t: float = 0.0) -> World:
+    w = World()
+    w.t_s = t
+    w.update_nav(NavState(t_s=t, x_m=x, y_m=y, heading_rad=0.0, sog_mps=1.0))
+    w.update_tracks(tracks)
+    return w
+
+
+def test_a_rescued_ball_under_a_new_track_id_stays_rescued() -> None:
+    w = world(TrackedObject(1, "yellow", 40.0, 5.0, last_detection_t_s=0.0))
+    assert w.seen("yellow")
+    w.mark(1, "rescued")
+    assert not w.seen("yellow")
+    # The tracker lost it and numbers it anew, a little off (noise): still rescued.
+    w.update_tracks([TrackedObject(7, "yellow", 40.8, 5.6, last_detection_t_s=0.0)])
+    assert not w.seen("yellow") and w.status_of(w.tracks[7]) == "rescued"
+    assert w.count("rescued") == 2  # both ids carry it now
+    # Another yellow ball farther than the radius is a new ball.
+    far = TrackedObject(8, "yellow", 41.0 + MARK_RADIUS_M, 5.6, last_detection_t_s=0.0)
+    w.update_tracks([far])
+    assert w.seen("yellow")
+    # A black ball at the rescued place is not the yellow one.
+    w.update_tracks([TrackedObject(9, "black", 40.0, 5.0, last_detection_t_s=0.0)])
+    assert w.seen("black")
+
+
+def test_the_place_follows_the_live_track_of_a_marked_ball() -> None:
+    w = world(TrackedObject(1, "yellow", 40.0, 5.0))
+    w.mark(1, "rescued")
+    w.update_tracks([TrackedObject(1, "yellow", 42.5, 5.0)])  # better fix, 2.5 m on
+    w.update_tracks([TrackedObject(2, "yellow", 44.5, 5.0)])  # 2 m from the new place
+    assert w.status_of(w.tracks[2]) == "rescued"
+
+
+def test_seen_does_not_count_a_track_long_predicted() -> None:
+    ball = TrackedObject(1, "yellow", 20.0, 0.0, last_detection_t_s=10.0)
+    w = world(ball, t=10.0 + SEEN_HOLD_S)
+    assert w.seen("yellow") and w.tracked("yellow") == 1
+    w.t_s = 10.0 + SEEN_HOLD_S + 0.1
+    assert not w.seen("yellow")  # held by the tracker, but not detected lately
+    assert w.tracked("yellow") == 1
+
+
+def test_a_black_ball_out_of_sight_still_bends_the_plan() -> None:
+    black = TrackedObject(3, "black", 50.0, 0.5)
+    w = world(black)
+    w.update_tracks([])  # the tracker dropped it (out of range, a long dropout)
+    assert [o.id for o in w.obstacles()] == [3]
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    line = FollowLegs(waypoints=((0.0, 0.0), (100.0, 0.0)), speed_mps=1.5)
+    assert kc.apply(line, w) is not line  # still detoured around the remembered ball
+    # A live track of the same ball takes the landmark's place (no double).
+    w.update_tracks([TrackedObject(11, "black", 50.3, 0.2)])
+    assert [o.id for o in w.obstacles()] == [11]
+
+
+def test_a_re_planned_goal_keeps_the_detour() -> None:
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    w = world(TrackedObject(3, "black", 25.0, 0.2))
+    first = kc.apply(ApproachPoint(50.0, 0.0, 1.5), w)
+    assert kc.detouring and isinstance(first, FollowLegs)
+    # The approach point moves by centimetres (a newer fix of the target): same detour.
+    again = kc.apply(ApproachPoint(50.1, -0.05, 1.5), w)
+    assert again is first and kc.detouring
+    # A goal metres away is a new intent: judged afresh.
+    kc.apply(ApproachPoint(10.0, 40.0, 1.5), w)
+    assert not kc.detouring
+
+
+def test_inside_a_zone_heading_in_gets_a_way_out_and_heading_out_is_left_alone() -> None:
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    w = world(TrackedObject(3, "black", 2.0, 0.0))  # 2 m ahead: inside the 3 m zone
+    towards = FollowLegs(waypoints=((0.0, 0.0), (40.0, 0.5)), speed_mps=1.5)
+    out = kc.apply(towards, w)
+    assert out is not towards
+    away = FollowLegs(waypoints=((0.0, 0.0), (-40.0, 0.0)), speed_mps=1.5)
+    assert KeepClear([KeepClearRule("black", 3.0)]).apply(away, w) is away
+
+
+def test_plan_points_are_pushed_out_of_other_balls_zones() -> None:
+    w = world(TrackedObject(3, "black", 10.0, 0.0), TrackedObject(4, "yellow", 14.0, 0.0))
+    w.zones = (("black", 3.0),)
+    p = w.outside_zones((11.0, 0.0), ignore=4)
+    assert math.dist(p, (10.0, 0.0)) == 3.5 and p[0] > 10.0
+    assert w.outside_zones((20.0, 0.0)) == (20.0, 0.0)
+    assert w.outside_zones((11.0, 0.0), ignore=3) == (11.0, 0.0)  # its own ball
