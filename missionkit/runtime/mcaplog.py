@@ -109,24 +109,27 @@ def _schema(title: str, properties: dict[str, Any], required: Sequence[str]) -> 
 JSON_SCHEMAS: dict[str, dict[str, Any]] = {
     "missionkit.Tracks": _schema(
         "missionkit.Tracks",
-        {**_TICK, "tracks": {"type": "array", "items": {"type": "object", "properties": {
-            "id": {"type": "integer"}, "colour": {"type": ["string", "null"]},
-            "x_m": _NUM, "y_m": _NUM, "sigma_m": _NUM, "last_detection_t_s": _NUM,
-            "confirmed": {"type": "boolean"}, "size_m": _NUM}}}},
-        ("tick", "t_s", "tracks"),
+        {"tick": _TICK["tick"], "tracks": {"type": "array", "items": {
+            "type": "object", "properties": {
+                "id": {"type": "integer"}, "colour": {"type": ["string", "null"]},
+                "x_m": _NUM_OR_NULL, "y_m": _NUM_OR_NULL, "sigma_m": _NUM_OR_NULL,
+                "last_detection_t_s": _NUM_OR_NULL, "confirmed": {"type": "boolean"},
+                "size_m": _NUM_OR_NULL},
+            "required": ["id", "colour", "x_m", "y_m"]}}},
+        ("tick", "tracks"),
     ),
     "missionkit.Command": _schema(
         "missionkit.Command",
-        {**_TICK,
+        {"tick": _TICK["tick"],
          "mode": {"type": "string", "description": "autopilot mode, `none` without output"},
          "command": {"type": ["object", "null"],
                      "description": "CtrlCommand {speed, turn} or DiffCommand {left, right}"},
-         "desired_rad": _NUM_OR_NULL, "desired_speed_mps": _NUM,
+         "desired_rad": _NUM_OR_NULL, "desired_speed_mps": _NUM_OR_NULL,
          "cross_track_m": _NUM_OR_NULL, "to_go_m": _NUM_OR_NULL,
          "leg": {"type": ["integer", "null"]},
          "events": {"type": "array", "items": {"type": "array"}},
          "request": {"type": ["object", "null"], "description": "guidance request; `type`"}},
-        ("tick", "t_s", "mode", "command", "request"),
+        ("tick", "mode", "command", "request"),
     ),
     "missionkit.State": _schema(
         "missionkit.State", {**_TICK, "state": {"type": "string"}}, ("tick", "t_s", "state")

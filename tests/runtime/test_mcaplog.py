@@ -206,3 +206,21 @@ def test_sim_command_writes_the_log_into_the_run_folder(tmp_path: Path) -> None:
     assert log.counts()["/state"] == sum(1 for _ in (out / "timeseries.csv").open()) - 1
     assert main([*args, "--no-mcap"]) == 0
     assert not (out / "run.mcap").exists()  # no stale log of the earlier run
+
+
+def test_json_messages_follow_their_schemas(recorded: tuple[SimRun, Path, Any]) -> None:
+    import jsonschema
+
+    from missionkit.runtime.mcaplog import JSON_SCHEMAS
+
+    _run, _path, log = recorded
+    checked = 0
+    for topic, schema in CHANNELS.items():
+        if schema not in JSON_SCHEMAS:
+            continue
+        validator = jsonschema.Draft202012Validator(JSON_SCHEMAS[schema])
+        msgs = log.messages[topic]
+        for m in msgs[:: max(1, len(msgs) // 200)]:
+            validator.validate(m.data)
+            checked += 1
+    assert checked > 500

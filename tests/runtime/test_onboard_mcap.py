@@ -106,3 +106,19 @@ def test_every_channel_is_documented() -> None:
     doc = (Path(__file__).resolve().parents[2] / "docs" / "logs.md").read_text(encoding="utf-8")
     for topic, schema in (*CHANNELS.items(), *ONBOARD_CHANNELS.items()):
         assert f"| `{topic}` | `{schema}`" in doc, topic
+
+
+def test_onboard_json_messages_follow_their_schemas(tmp_path: Path) -> None:
+    import jsonschema
+
+    from missionkit.runtime.onboard_mcap import ONBOARD_JSON_SCHEMAS
+
+    _drive(tmp_path / "run")
+    log = read_run(tmp_path / "run" / "run.mcap")
+    checked = 0
+    for topic, schema in ONBOARD_CHANNELS.items():
+        if schema in ONBOARD_JSON_SCHEMAS:
+            for m in log.messages[topic]:
+                jsonschema.validate(m.data, ONBOARD_JSON_SCHEMAS[schema])
+                checked += 1
+    assert checked == 18  # raw 1 + 6 + 1, commands 5, tracks 1, events 3, run 1
