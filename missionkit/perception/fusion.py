@@ -66,6 +66,10 @@ class FusionConfig:
         heading_sigma_rad: Heading uncertainty of the navigation solution; adds
             ``range * heading_sigma_rad`` (in quadrature) to sigma in :func:`to_local`.
         max_nav_age_s: Largest |detection time - nav time| :func:`to_local` accepts.
+        camera_bearing_sigma_rad: Bearing error of a camera detection. :func:`to_local`
+            gives a camera-only detection an error ellipse along its line of sight:
+            ``sigma_m`` (the monocular range error) along it and
+            ``range * hypot(camera_bearing_sigma_rad, heading_sigma_rad)`` across it.
     """
 
     gate_sigmas: float = 3.0
@@ -77,6 +81,7 @@ class FusionConfig:
     radar_confidence_scale: float = 0.5
     heading_sigma_rad: float = 0.01
     max_nav_age_s: float = 0.5
+    camera_bearing_sigma_rad: float = 0.005
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
@@ -97,15 +102,25 @@ class FusionConfig:
 class LocalDetection:
     """A detection placed in the local north-east frame, as the tracker takes it.
 
+    The position error is a circle of ``sigma_m``, or, when ``los_rad`` and
+    ``cross_sigma_m`` are given, an ellipse along the line of sight: ``sigma_m`` along
+    it, ``cross_sigma_m`` across it (a monocular camera measures the bearing well and
+    the range badly).
+
     Attributes:
         t_s: Time the frame was taken.
         source: Pipeline (or ``"fused"``) that produced it.
         colour: Colour name, or None when the source cannot tell.
         x_m: North position.
         y_m: East position.
-        sigma_m: One-sigma horizontal position uncertainty (> 0).
+        sigma_m: One-sigma horizontal position uncertainty (> 0); with ``los_rad``,
+            the one along the line of sight.
         size_m: Estimated diameter, 0 when unknown (radar).
         confidence: Confidence in [0, 1].
+        los_rad: Direction of the line of sight, sensor to object, clockwise from
+            north; None for a circular error.
+        cross_sigma_m: One-sigma uncertainty across the line of sight (> 0); used
+            only with ``los_rad``.
     """
 
     t_s: float
@@ -116,6 +131,8 @@ class LocalDetection:
     sigma_m: float
     size_m: float = 0.0
     confidence: float = 1.0
+    los_rad: float | None = None
+    cross_sigma_m: float | None = None
 
 
 def check_detection(det: Detection, where: str) -> None:
@@ -403,6 +420,11 @@ def to_local(detections: Sequence[Detection], nav: NavState,
     (clockwise from north) of the navigation sample given: the caller picks the
     sample for the detections' time (:func:`interpolate_nav`), so the latency
     between the sensor frame and the INS is handled where both streams are known.
+    Every sigma gets ``range * heading_sigma_rad`` in quadrature. A ``"camera"``
+    detection also gets its line of sight (``los_rad``, heading plus bearing) and a
+    sigma across it of ``range * hypot(camera_bearing_sigma_rad, heading_sigma_rad)``
+    (at most its ``sigma_m``): its monocular range error, metres at 40 m, lies along
+    the line of sight, and the tracker gates and weighs it as such an ellipse.
 
     Args:
         detections: Body-frame detections (any source).
@@ -429,6 +451,13 @@ def to_local(detections: Sequence[Detection], nav: NavState,
                 f"sample (max_nav_age_s={cfg.max_nav_age_s})"
             )
         sigma = math.hypot(det.sigma_m, det.range_m * cfg.heading_sigma_rad)
+        los: float | None = None
+        cross: float | None = None
+        if det.source == "camera":
+            los = wrap_pi(nav.heading_rad + math.atan2(det.y_body_m, det.x_body_m))
+            cross = min(sigma, det.range_m * math.hypot(cfg.camera_bearing_sigma_rad,
+                                                        cfg.heading_sigma_rad))
+            cross = max(cross, 1e-3)
         out.append(LocalDetection(
             t_s=det.t_s,
             source=det.source,
@@ -438,5 +467,7 @@ def to_local(detections: Sequence[Detection], nav: NavState,
             sigma_m=sigma,
             size_m=max(det.size_m, 0.0),
             confidence=det.confidence,
+            los_rad=los,
+            cross_sigma_m=cross,
         ))
     return out
