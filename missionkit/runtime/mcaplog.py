@@ -380,6 +380,10 @@ class McapRecorder(RunRecorder):
         batch_ticks: Ticks buffered before they are written (the ``/gnss`` fixes'
             geodetic conversion runs once per batch; sensor frames go out at once).
         jpeg_quality: JPEG quality of the ``/camera`` images (1-100).
+        camera_period_s: Least simulated time between two ``/camera`` images (0: every
+            new frame). A 1280 x 720 JPEG is about 45 kB.
+        lidar_period_s: Least simulated time between two ``/lidar`` clouds (0: every
+            new scan). A scan of 25,000 points is about 300 kB.
         compression: ``"zstd"`` (default), ``"lz4"`` or ``"none"``.
 
     Raises:
@@ -388,7 +392,8 @@ class McapRecorder(RunRecorder):
 
     def __init__(self, path: str | Path | Callable[[SimRun], Path], *,
                  autopilot_overrides: Mapping[str, Any] | None = None, batch_ticks: int = 100,
-                 jpeg_quality: int = 85, compression: str = "zstd") -> None:
+                 jpeg_quality: int = 85, compression: str = "zstd",
+                 camera_period_s: float = 1.0, lidar_period_s: float = 2.0) -> None:
         if not (isinstance(batch_ticks, int) and batch_ticks >= 1):
             raise McapLogError(
                 f"McapRecorder: batch_ticks must be an int >= 1, got {batch_ticks!r}")
@@ -402,6 +407,14 @@ class McapRecorder(RunRecorder):
         self.autopilot_overrides = dict(autopilot_overrides or {})
         self.batch_ticks = batch_ticks
         self.jpeg_quality = jpeg_quality
+        for name, period in (("camera_period_s", camera_period_s),
+                             ("lidar_period_s", lidar_period_s)):
+            if not (isinstance(period, int | float) and math.isfinite(period) and period >= 0):
+                raise McapLogError(f"McapRecorder: {name} must be finite and >= 0, "
+                                   f"got {period!r}")
+        self._period_ns = {"camera": round(camera_period_s * 1e9),
+                           "lidar": round(lidar_period_s * 1e9)}
+        self._frame_ns: dict[str, int] = {}
         self.compression = compression
         self.ticks = 0
         self._writer: Any = None
@@ -715,14 +728,22 @@ class McapRecorder(RunRecorder):
         from foxglove.messages import Timestamp
 
         stamp = Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
-        image = frames.get("camera")
-        if image is not None and self._last_frames.get("camera") is not image:
-            self._last_frames["camera"] = image
+        if self._due("camera", frames, ns):
+            image = frames["camera"]
             self._ch["/camera"].log(camera_message(image, stamp, self.jpeg_quality), log_time=ns)
-        points = frames.get("lidar")
-        if points is not None and self._last_frames.get("lidar") is not points:
-            self._last_frames["lidar"] = points
-            self._ch["/lidar"].log(point_cloud_message(points, stamp), log_time=ns)
+        if self._due("lidar", frames, ns):
+            self._ch["/lidar"].log(point_cloud_message(frames["lidar"], stamp), log_time=ns)
+
+    def _due(self, name: str, frames: Mapping[str, Any], ns: int) -> bool:
+        frame = frames.get(name)
+        if frame is None or self._last_frames.get(name) is frame:
+            return False
+        last = self._frame_ns.get(name)
+        if last is not None and ns - last < self._period_ns[name]:
+            return False
+        self._last_frames[name] = frame
+        self._frame_ns[name] = ns
+        return True
 
 
 def camera_message(image: Any, stamp: Any, quality: int = 85, frame_id: str = "camera") -> Any:

@@ -16,7 +16,7 @@ from mcap.reader import make_reader
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
 from missionkit.runtime import run_simulation
-from missionkit.runtime.mcaplog import CHANNELS, McapRecorder
+from missionkit.runtime.mcaplog import CHANNELS, McapLogError, McapRecorder
 from missionkit.runtime.mcapread import McapReadError, read_run
 from missionkit.runtime.simlog import SimLog
 from missionkit.runtime.simrun import SimRun, TickRecord, Transition
@@ -148,7 +148,7 @@ def test_camera_and_lidar_frames(tmp_path: Path) -> None:
     image[:, 16:] = (0, 200, 255)
     points = np.array([[1.0, 2.0, 0.5], [3.25, -1.5, 0.0], [10.0, 0.125, -0.25]])
     path = tmp_path / "frames.mcap"
-    rec = McapRecorder(path, batch_ticks=2)
+    rec = McapRecorder(path, batch_ticks=2, camera_period_s=0.0, lidar_period_s=0.0)
     rec.begin(run, mission)
     nav = NavState(0.1, 1.0, 2.0, 0.5)
     frames: dict[str, Any] = {"camera": image, "lidar": points}
@@ -172,6 +172,23 @@ def test_camera_and_lidar_frames(tmp_path: Path) -> None:
     got = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
     assert np.array_equal(got, points.astype(np.float32))
     assert log.counts()["/log"] == 1 and log.counts()["/state"] == 3
+
+
+def test_sensor_frames_are_rate_limited(tmp_path: Path) -> None:
+    mission = load_mission(MISSION)
+    run = SimRun("task3_rescue", "w", "v", 0, SimLog(4))
+    rec = McapRecorder(tmp_path / "rate.mcap", camera_period_s=0.5, lidar_period_s=1.0)
+    rec.begin(run, mission)
+    for k in range(25):  # a new frame each 0.1 s tick for 2.4 s
+        frames = {"camera": np.zeros((8, 8, 3), np.uint8), "lidar": np.ones((4, 3))}
+        rec.tick(TickRecord(0.1 * k, None, (), VesselState(), "S0", None, None, (), frames))
+    rec.end(run)
+    log = read_run(tmp_path / "rate.mcap")
+    assert [m.log_time_ns for m in log.messages["/camera"]] == [0, 5 * 10**8, 10**9,
+                                                                 15 * 10**8, 2 * 10**9]
+    assert [m.log_time_ns for m in log.messages["/lidar"]] == [0, 10**9, 2 * 10**9]
+    with pytest.raises(McapLogError, match="camera_period_s"):
+        McapRecorder(tmp_path / "x.mcap", camera_period_s=-1.0)
 
 
 def test_not_a_log_is_a_clear_error(tmp_path: Path, recorded: tuple[SimRun, Path, Any]) -> None:
