@@ -63,6 +63,12 @@ class KeepClear:
         self._detour: _Detour | None = None
         self._substitute: tuple[GuidanceRequest, GuidanceRequest] | None = None
         self.detours = 0
+        self.pivots = 0
+        self._pivoted = False
+        #: The bow's ray checked against the zones: this many seconds of travel, and
+        #: at least ``ray_min_m``.
+        self.ray_s = 2.5
+        self.ray_min_m = 4.0
 
     @property
     def detouring(self) -> bool:
@@ -104,6 +110,13 @@ class KeepClear:
             return request
         hit = self._first_conflict(boat, target, world)
         if hit is None:
+            turned = self._turning_into_zone(request, boat, target, world)
+            if turned is not request:
+                self._pivoted = True
+                return turned
+            if self._pivoted:  # the pivot is over: go on from the leg the plan reached
+                self._pivoted = False
+                return self._resume(original, request, world)
             return request
         obstacle, clearance = hit
         before, after = self._detour_points(boat, target, obstacle, clearance)
@@ -124,6 +137,34 @@ class KeepClear:
         self._detour = _Detour(original, obstacle.id, after, detour, pivot)
         self.detours += 1
         return pivot or detour
+
+    def _turning_into_zone(
+        self, request: GuidanceRequest, boat: XY, target: XY, world: World
+    ) -> GuidanceRequest:
+        """The way to the goal is clear but the bow points into a zone close ahead (the
+        boat is turning toward the goal through it, say, after an orbit): turn on the
+        spot to face the goal, then go on. Nothing is remembered: the next tick judges
+        afresh."""
+        nav = world.nav
+        assert nav is not None
+        reach = max(self.ray_min_m, self.ray_s * nav.sog_mps)
+        ahead = (boat[0] + reach * math.cos(nav.heading_rad),
+                 boat[1] + reach * math.sin(nav.heading_rad))
+        bearing = math.atan2(target[1] - boat[1], target[0] - boat[0])
+        if abs(math.remainder(bearing - nav.heading_rad, 2 * math.pi)) < self.pivot_done_rad:
+            return request
+        for rule in self.rules:
+            for obj in world.obstacles():
+                if obj.colour != rule.colour:
+                    continue
+                centre = (obj.x_m, obj.y_m)
+                if math.dist(centre, target) < rule.clearance_m:
+                    continue
+                s, d = _segment_distance(centre, boat, ahead)
+                if d < rule.clearance_m and s > 0.0:
+                    self.pivots += 1
+                    return TurnInPlace(bearing, self.pivot_done_rad)
+        return request
 
     def _resume(
         self, original: GuidanceRequest, request: GuidanceRequest, world: World

@@ -7,7 +7,7 @@ import math
 
 from missionkit.engine.keepclear import KeepClear, KeepClearRule
 from missionkit.engine.world import MARK_RADIUS_M, SEEN_HOLD_S, TrackedObject, World
-from missionkit.guidance.requests import ApproachPoint, FollowLegs
+from missionkit.guidance.requests import ApproachPoint, FollowLegs, TurnInPlace
 from missionkit.guidance.state import NavState
 
 
@@ -86,8 +86,24 @@ def test_inside_a_zone_heading_in_gets_a_way_out_and_heading_out_is_left_alone()
     towards = FollowLegs(waypoints=((0.0, 0.0), (40.0, 0.5)), speed_mps=1.5)
     out = kc.apply(towards, w)
     assert out is not towards
+    # The goal lies behind: the way there leaves the zone, but the bow points at the
+    # ball: turn on the spot to face the goal first, then go.
     away = FollowLegs(waypoints=((0.0, 0.0), (-40.0, 0.0)), speed_mps=1.5)
+    turn = KeepClear([KeepClearRule("black", 3.0)]).apply(away, w)
+    assert isinstance(turn, TurnInPlace) and abs(turn.heading_rad) == math.pi
+    w.update_nav(NavState(t_s=0.0, x_m=0.0, y_m=0.0, heading_rad=math.pi, sog_mps=0.2))
     assert KeepClear([KeepClearRule("black", 3.0)]).apply(away, w) is away
+
+
+def test_turning_toward_the_goal_through_a_zone_pivots_instead() -> None:
+    # After an orbit: the goal is clear to the west but the bow points north at a
+    # ball 4 m ahead; a turn under way would sweep through its zone.
+    w = world(TrackedObject(3, "yellow", 4.0, 0.0))
+    kc = KeepClear([KeepClearRule("yellow", 2.0)])
+    goal = FollowLegs(waypoints=((0.0, 0.0), (0.0, -30.0)), speed_mps=1.5)
+    turn = kc.apply(goal, w)
+    assert isinstance(turn, TurnInPlace) and turn.heading_rad == -math.pi / 2
+    assert kc.pivots == 1
 
 
 def test_plan_points_are_pushed_out_of_other_balls_zones() -> None:
