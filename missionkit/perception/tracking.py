@@ -43,8 +43,10 @@ weighed as the ellipse it is (:class:`~missionkit.perception.fusion.LocalDetecti
    calls had a detection, else dropped; a confirmed track without detection is held
    (predicted, ``last_detection_t_s`` unchanged) for ``hold_s``, then deleted;
 6. two tracks of compatible colours closer than ``merge_distance_m``, or within
-   ``merge_sigmas`` in their combined covariance when no single source saw both in
-   this call, are merged into the older one (the smaller id), by inverse covariance.
+   ``merge_sigmas`` in their combined covariance (and ``max_gate_m``) when no single
+   source saw both in this call, are merged into the older one (the smaller id), by
+   inverse covariance: a camera-only track short of its ball and the lidar's track
+   of the same ball, along the camera's line of sight, become one.
 
 Colour is a vote over the track's detections weighted by confidence: only sources
 in ``vote_sources`` vote (lidar and radar carry no colour). Everything is
@@ -95,8 +97,8 @@ class TrackerConfig:
         confirm_window: N: calls after birth within which M hits confirm the track.
         hold_s: How long a confirmed track is kept without any detection (>= 2 s).
         merge_distance_m: Tracks closer than this are always merged.
-        merge_sigmas: Tracks within this many combined sigmas are merged unless one
-            source saw both in the same call.
+        merge_sigmas: Tracks within this many combined sigmas (and ``max_gate_m``)
+            are merged unless one source saw both in the same call.
         colour_mismatch_cost: Added to a pair's normalised cost (0..1) when the
             detection's colour differs from the track's.
         size_smoothing: Weight of a new size measurement (exponential average).
@@ -474,9 +476,12 @@ class Tracker:
             return True
         if a.seen_by & b.seen_by:
             return False  # one sensor told them apart in this call
-        combined = (a.cov_m2[0] + b.cov_m2[0], a.cov_m2[1] + b.cov_m2[1],
-                    a.cov_m2[2] + b.cov_m2[2])
-        return _mahalanobis2(dx, dy, combined) < cfg.merge_sigmas**2
+        # Within merge_sigmas of the combined covariance, at most max_gate_m: a far
+        # camera track's range error of metres must not pull in a ball behind it.
+        s = cfg.merge_sigmas**2
+        gate = _clamp_eigen((s * (a.cov_m2[0] + b.cov_m2[0]), s * (a.cov_m2[1] + b.cov_m2[1]),
+                             s * (a.cov_m2[2] + b.cov_m2[2])), 0.0, cfg.max_gate_m**2)
+        return _mahalanobis2(dx, dy, gate) < 1.0
 
     def _merge(self) -> None:
         tracks = sorted(self._tracks, key=lambda t: t.id)
