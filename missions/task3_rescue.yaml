@@ -46,7 +46,7 @@ guidance:
 
 keep_clear:
   - {colour: black, clearance: 3 m}    # obstacles
-  - {colour: yellow, clearance: 2 m}   # a person in the water is never run over (the
+  - {colour: yellow, clearance: 3 m}   # a person in the water is never run over (the
                                        # approach and the orbit aim outside this)
 
 limits:

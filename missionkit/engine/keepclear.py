@@ -98,6 +98,11 @@ class KeepClear:
                 if math.dist(boat, det.point) < self.reached_m or _passed(boat, det):
                     self._detour = None
                     return self._resume(original, request, world)
+                if self._first_conflict(boat, det.point, world, skip=det.obstacle_id):
+                    # An object seen since (or moved by a better fix) lies on the way
+                    # round: plan afresh from here.
+                    self._detour = None
+                    return self.apply(original, world)
                 if det.pivot is not None:
                     err = abs(math.remainder(det.pivot.heading_rad - nav.heading_rad,
                                              2 * math.pi))
@@ -179,12 +184,12 @@ class KeepClear:
         return request
 
     def _first_conflict(
-        self, boat: XY, target: XY, world: World
+        self, boat: XY, target: XY, world: World, skip: int | None = None
     ) -> tuple[TrackedObject, float] | None:
         best: tuple[float, TrackedObject, float] | None = None
         for rule in self.rules:
             for track in world.obstacles():
-                if track.colour != rule.colour:
+                if track.colour != rule.colour or track.id == skip:
                     continue
                 centre = (track.x_m, track.y_m)
                 if math.dist(centre, target) < rule.clearance_m:

@@ -113,3 +113,19 @@ def test_plan_points_are_pushed_out_of_other_balls_zones() -> None:
     assert math.dist(p, (10.0, 0.0)) == 3.5 and p[0] > 10.0
     assert w.outside_zones((20.0, 0.0)) == (20.0, 0.0)
     assert w.outside_zones((11.0, 0.0), ignore=3) == (11.0, 0.0)  # its own ball
+
+
+def test_a_ball_seen_on_the_way_round_replans_the_detour() -> None:
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    w = world(TrackedObject(3, "black", 40.0, 0.0))
+    line = FollowLegs(waypoints=((0.0, 0.0), (100.0, 0.0)), speed_mps=1.5)
+    first = kc.apply(line, w)
+    assert kc.detouring and isinstance(first, FollowLegs)
+    # A second black ball turns up right on the detour's way round the first.
+    after = first.waypoints[-2]
+    w.update_tracks([TrackedObject(3, "black", 40.0, 0.0),
+                     TrackedObject(4, "black", after[0] - 3.0, after[1])])
+    second = kc.apply(line, w)
+    assert second is not first and isinstance(second, FollowLegs)
+    for p in second.waypoints[1:-1]:
+        assert math.dist(p, (after[0] - 3.0, after[1])) >= 3.0
