@@ -42,6 +42,7 @@ class _Detour:
     point: XY
     request: FollowLegs
     pivot: TurnInPlace | None = None
+    planned_t_s: float = 0.0
 
 
 class KeepClear:
@@ -69,6 +70,8 @@ class KeepClear:
         #: at least ``ray_min_m``.
         self.ray_s = 2.5
         self.ray_min_m = 4.0
+        #: Shortest time between two plans of a detour (see ``_new_on_the_way``).
+        self.replan_s = 3.0
 
     @property
     def detouring(self) -> bool:
@@ -93,16 +96,16 @@ class KeepClear:
         if det is not None:
             if not _same_intent(det.original, original, world):
                 self._detour = None  # the action changed its mind; judge afresh
+            elif math.dist(boat, det.point) < self.reached_m or _passed(boat, det):
+                self._detour = None
+                return self._resume(original, request, world)
+            elif self._new_on_the_way(det, boat, world):
+                # Another object lies on the way round: plan afresh from here, on the
+                # leg the plan has reached.
+                self._detour = None
+                request = self._resume(original, request, world)
             else:
                 det.original = original  # the same goal, re-planned on a newer fix
-                if math.dist(boat, det.point) < self.reached_m or _passed(boat, det):
-                    self._detour = None
-                    return self._resume(original, request, world)
-                if self._first_conflict(boat, det.point, world, skip=det.obstacle_id):
-                    # An object seen since (or moved by a better fix) lies on the way
-                    # round: plan afresh from here.
-                    self._detour = None
-                    return self.apply(original, world)
                 if det.pivot is not None:
                     err = abs(math.remainder(det.pivot.heading_rad - nav.heading_rad,
                                              2 * math.pi))
@@ -139,9 +142,17 @@ class KeepClear:
         near = math.dist(boat, (obstacle.x_m, obstacle.y_m)) < clearance + 2 * self.margin_m + 3
         if near and abs(math.remainder(heading - nav.heading_rad, 2 * math.pi)) > math.pi / 3:
             pivot = TurnInPlace(heading, self.pivot_done_rad)
-        self._detour = _Detour(original, obstacle.id, after, detour, pivot)
+        self._detour = _Detour(original, obstacle.id, after, detour, pivot, world.t_s)
         self.detours += 1
         return pivot or detour
+
+    def _new_on_the_way(self, det: _Detour, boat: XY, world: World) -> bool:
+        """Another object's zone lies on the way from the boat to the detour's end
+        (seen since, or missed by a detour planned around one object only); judged at
+        most every :attr:`replan_s`, so two objects cannot make it re-plan every tick."""
+        if world.t_s - det.planned_t_s < self.replan_s:
+            return False
+        return self._first_conflict(boat, det.point, world, skip=det.obstacle_id) is not None
 
     def _turning_into_zone(
         self, request: GuidanceRequest, boat: XY, target: XY, world: World

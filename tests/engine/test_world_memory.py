@@ -125,6 +125,8 @@ def test_a_ball_seen_on_the_way_round_replans_the_detour() -> None:
     after = first.waypoints[-2]
     w.update_tracks([TrackedObject(3, "black", 40.0, 0.0),
                      TrackedObject(4, "black", after[0] - 3.0, after[1])])
+    assert kc.apply(line, w) is first  # not within kc.replan_s of the last plan
+    w.t_s += kc.replan_s
     second = kc.apply(line, w)
     assert second is not first and isinstance(second, FollowLegs)
     for p in second.waypoints[1:-1]:
