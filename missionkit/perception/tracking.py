@@ -37,16 +37,19 @@ weighed as the ellipse it is (:class:`~missionkit.perception.fusion.LocalDetecti
 4. an unassigned detection of a source in ``birth_sources`` starts a tentative
    track (radar does not by default: its clutter would make tracks of waves),
    except a camera (or radar) one within ``weak_birth_exclusion_m`` of a confirmed
-   track of a compatible colour: a monocular fix a few metres off, with a sigma
-   that does not show it, would otherwise become a second ball;
+   track of a compatible colour, or inside that track's gate (the track took
+   another detection of the source in this call): a monocular fix a few metres
+   off, with a sigma that does not show it, or a second blob of the same ball,
+   would otherwise become a second ball;
 5. a track is confirmed once ``confirm_hits`` of its first ``confirm_window``
    calls had a detection, else dropped; a confirmed track without detection is held
    (predicted, ``last_detection_t_s`` unchanged) for ``hold_s``, then deleted;
 6. two tracks of compatible colours closer than ``merge_distance_m``, or within
-   ``merge_sigmas`` in their combined covariance (and ``max_gate_m``) when no single
-   source saw both in this call, are merged into the older one (the smaller id), by
-   inverse covariance: a camera-only track short of its ball and the lidar's track
-   of the same ball, along the camera's line of sight, become one.
+   ``merge_sigmas`` in their combined covariance (at most ``max_gate_m`` when one
+   has no colour yet) when no single source saw both in this call, are merged into
+   the older one (the smaller id), by inverse covariance: a camera-only track short
+   of its ball and the lidar's track of the same ball, along the camera's line of
+   sight, become one.
 
 Colour is a vote over the track's detections weighted by confidence: only sources
 in ``vote_sources`` vote (lidar and radar carry no colour). Everything is
@@ -97,8 +100,9 @@ class TrackerConfig:
         confirm_window: N: calls after birth within which M hits confirm the track.
         hold_s: How long a confirmed track is kept without any detection (>= 2 s).
         merge_distance_m: Tracks closer than this are always merged.
-        merge_sigmas: Tracks within this many combined sigmas (and ``max_gate_m``)
-            are merged unless one source saw both in the same call.
+        merge_sigmas: Tracks within this many combined sigmas (at most ``max_gate_m``
+            if one has no colour) are merged unless one source saw both in the same
+            call.
         colour_mismatch_cost: Added to a pair's normalised cost (0..1) when the
             detection's colour differs from the track's.
         size_smoothing: Weight of a new size measurement (exponential average).
@@ -400,7 +404,8 @@ class Tracker:
             taken.add(j)
             self._correct(self._tracks[i], group[j], covs[j], source)
         for j, det in enumerate(group):
-            if j in taken or source not in cfg.birth_sources or self._excluded(det, source):
+            if (j in taken or source not in cfg.birth_sources
+                    or self._excluded(det, covs[j], source)):
                 continue
             track = _Track(id=self._next_id, x_m=det.x_m, y_m=det.y_m, cov_m2=covs[j],
                            last_detection_t_s=det.t_s, size_m=det.size_m, hit_now=True,
@@ -409,15 +414,28 @@ class Tracker:
             self._vote(track, det, source)
             self._tracks.append(track)
 
-    def _excluded(self, det: LocalDetection, source: str) -> bool:
+    def _excluded(self, det: LocalDetection, r: Cov, source: str) -> bool:
+        """A weak detection near, or inside the gate of, a confirmed compatible track."""
         if source not in _WEAK_SOURCES:
             return False
-        limit = self.config.weak_birth_exclusion_m
+        cfg = self.config
+        limit = cfg.weak_birth_exclusion_m
+        s = cfg.gate_sigmas**2
         for track in self._tracks:
             colour = track.colour()
-            if (track.confirmed
-                    and (det.colour is None or colour is None or colour == det.colour)
-                    and math.hypot(det.x_m - track.x_m, det.y_m - track.y_m) < limit):
+            if not (track.confirmed
+                    and (det.colour is None or colour is None or colour == det.colour)):
+                continue
+            dx, dy = det.x_m - track.x_m, det.y_m - track.y_m
+            if math.hypot(dx, dy) < limit:
+                return True
+            # Inside the track's gate but not given to it: the track took another
+            # detection of this source (a second blob of the same ball, metres off
+            # along the line of sight).
+            p = track.cov_m2
+            gate = _clamp_eigen((s * (p[0] + r[0]), s * (p[1] + r[1]), s * (p[2] + r[2])),
+                                cfg.min_gate_m**2, cfg.max_gate_m**2)
+            if _mahalanobis2(dx, dy, gate) <= 1.0:
                 return True
         return False
 
@@ -476,11 +494,13 @@ class Tracker:
             return True
         if a.seen_by & b.seen_by:
             return False  # one sensor told them apart in this call
-        # Within merge_sigmas of the combined covariance, at most max_gate_m: a far
-        # camera track's range error of metres must not pull in a ball behind it.
+        # Within merge_sigmas of the combined covariance. With a colourless track, at
+        # most max_gate_m: a far camera track's range error of metres must not give
+        # its colour to a lidar track of another ball behind or before it.
         s = cfg.merge_sigmas**2
+        cap = cfg.max_gate_m**2 if ca is None or cb is None else math.inf
         gate = _clamp_eigen((s * (a.cov_m2[0] + b.cov_m2[0]), s * (a.cov_m2[1] + b.cov_m2[1]),
-                             s * (a.cov_m2[2] + b.cov_m2[2])), 0.0, cfg.max_gate_m**2)
+                             s * (a.cov_m2[2] + b.cov_m2[2])), 0.0, cap)
         return _mahalanobis2(dx, dy, gate) < 1.0
 
     def _merge(self) -> None:

@@ -193,3 +193,19 @@ def test_circles_only_give_circular_covariances() -> None:
     assert b == 0.0 and a == c
     (track,) = tracker.tracks()
     assert track.sigma_m == pytest.approx(math.sqrt(a))
+
+
+def test_a_second_camera_blob_along_the_line_of_sight_does_not_start_a_track() -> None:
+    def after(x: float, y: float) -> list[int]:
+        tracker = Tracker()
+        for k in range(5):  # a fused ball 40 m north of the boat
+            tracker.update([LocalDetection(k * DT, "fused", "black", 40.0, 0.0, 0.2)], k * DT)
+        for k in range(5, 10):  # two camera blobs a frame: one on it, one elsewhere
+            out = tracker.update([
+                LocalDetection(k * DT, "camera", "black", 40.0, 0.0, 5.0, 0.5, 1.0, 0.0, 0.45),
+                LocalDetection(k * DT, "camera", "black", x, y, 5.0, 0.5, 1.0, 0.0, 0.45),
+            ], k * DT)
+        return [t.id for t in out]
+
+    assert after(46.5, 0.0) == [1]  # 6.5 m along: inside the ball's gate, the same ball
+    assert after(40.0, 6.5) == [1, 2]  # 6.5 m across: another ball
