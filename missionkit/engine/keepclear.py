@@ -141,7 +141,7 @@ class KeepClear:
         pivot = None
         near = math.dist(boat, (obstacle.x_m, obstacle.y_m)) < clearance + 2 * self.margin_m + 3
         if near and abs(math.remainder(heading - nav.heading_rad, 2 * math.pi)) > math.pi / 3:
-            pivot = TurnInPlace(heading, self.pivot_done_rad)
+            pivot = TurnInPlace(heading, self.pivot_done_rad, hold_surge=True)
         self._detour = _Detour(original, obstacle.id, after, detour, pivot, world.t_s)
         self.detours += 1
         return pivot or detour
@@ -179,7 +179,7 @@ class KeepClear:
                 s, d = _segment_distance(centre, boat, ahead)
                 if d < rule.clearance_m and s > 0.0:
                     self.pivots += 1
-                    return TurnInPlace(bearing, self.pivot_done_rad)
+                    return TurnInPlace(bearing, self.pivot_done_rad, hold_surge=True)
         return request
 
     def _resume(

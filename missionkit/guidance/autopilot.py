@@ -214,7 +214,7 @@ class Autopilot:
             return DiffCommand(left, right, self.config.priority)
         return CtrlCommand(speed, turn, self.config.priority)
 
-    def _pivot(self, target_rad: float, nav: NavState) -> DiffCommand:
+    def _pivot(self, target_rad: float, nav: NavState, hold_surge: bool = False) -> DiffCommand:
         c = self.config
         error = wrap_pi(target_rad - nav.heading_rad)
         # Near a half turn the shortest way flips sign with every bit of heading noise:
@@ -224,9 +224,12 @@ class Autopilot:
         self._pivot_dir = 1.0 if error >= 0.0 else -1.0
         effort = min(c.pivot_max_effort, max(c.pivot_min_effort, c.pivot_gain_per_rad * abs(error)))
         # Propellers push less astern than ahead, so a bare pivot creeps forward (about
-        # 0.35 m/s on the IIVC catamaran): hold the surge near zero with a common mode.
-        limit = c.pivot_max_surge
-        surge = max(-limit, min(limit, -c.pivot_surge_gain_per_mps * nav.u_mps))
+        # 0.35 m/s on the IIVC catamaran): beside an object, hold the surge near zero
+        # with a common mode.
+        surge = 0.0
+        if hold_surge:
+            limit = c.pivot_max_surge
+            surge = max(-limit, min(limit, -c.pivot_surge_gain_per_mps * nav.u_mps))
         return turn_in_place(self._pivot_dir * effort, c.priority, surge)
 
     def _measured_angle(self, nav: NavState) -> float:
@@ -308,7 +311,7 @@ class Autopilot:
         if not self._finished and abs(wrap_pi(target - nav.heading_rad)) < req.tolerance_rad:
             self._finished = True
             events = (GuidanceEvent(EventKind.TURN_DONE, nav.t_s),)
-        command = self._zero() if self._finished else self._pivot(target, nav)
+        command = self._zero() if self._finished else self._pivot(target, nav, req.hold_surge)
         return AutopilotOutput(command, "turn_in_place", target, 0.0, events=events)
 
     def _go_to(

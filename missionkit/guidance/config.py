@@ -39,8 +39,9 @@ class AutopilotConfig:
         pivot_max_effort: Largest differential command when turning in place.
         pivot_min_effort: Smallest one (to overcome the thruster dead band).
         pivot_gain_per_rad: Pivot effort per radian of heading error.
-        pivot_surge_gain_per_mps: Common-mode command per m/s of surge while pivoting,
-            against the creep ahead of propellers weaker astern (0 turns it off).
+        pivot_surge_gain_per_mps: Common-mode command per m/s of surge while pivoting
+            with ``TurnInPlace.hold_surge``, against the creep ahead of propellers weaker
+            astern (0 turns it off).
         pivot_max_surge: Largest common-mode command of that surge hold.
         pivot_angle_rad: ApproachPoint / HoldPosition pivot first when the bearing error
             is above this (ArduPilot's WP_PIVOT_ANGLE, 60 deg).

@@ -122,10 +122,14 @@ class TurnInPlace:
     Attributes:
         heading_rad: Target heading, clockwise from north.
         tolerance_rad: Done when the heading error is below this (paper 10 deg).
+        hold_surge: Hold the surge speed near zero while turning (a pivot beside an
+            object, where creeping ahead would touch it). Corner pivots leave it off:
+            the little way they keep helps the boat onto the next leg.
     """
 
     heading_rad: float
     tolerance_rad: float = _TEN_DEG_RAD
+    hold_surge: bool = False
 
     def __post_init__(self) -> None:
         require_finite(self.heading_rad, "TurnInPlace.heading_rad", RequestError)

@@ -39,6 +39,10 @@ def register(subparsers: Any) -> None:
                    "otherwise the cluster address (e.g. ray://head:10001 or auto)")
     p.add_argument("--duration", metavar="S", type=float, default=None,
                    help="longest simulated time per trial (default: the mission's limit)")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                   help="run a variant of the mission: a param (engage=8 m) or a key path "
+                   "(guidance.kp=1.2); the variant is written into the output folder "
+                   "and every trial's re-run command names it")
     p.add_argument("--task", choices=("task1", "task2", "task3", "generic"), default=None,
                    help="scorer (default: from the mission's name)")
     p.add_argument("--out", metavar="DIR", default=None,
@@ -76,16 +80,48 @@ class _Bar:
         self.stream.flush()
 
 
+def write_variant(mission: str, sets: list[str], out_dir: Path) -> Path:
+    """The mission with ``NAME=VALUE`` overrides applied, written as
+    ``<out_dir>/<stem>-variant.yaml`` (the text is edited in place, so diagnostics keep
+    the original line numbers).
+
+    Raises:
+        ValueError: A bad ``NAME=VALUE`` or a path the mission lacks.
+        OSError: The mission cannot be read or the variant written.
+    """
+    from .replay import ReplayError, apply_overrides, parse_overrides
+
+    try:
+        text = apply_overrides(Path(mission).read_text(encoding="utf-8"),
+                               parse_overrides(sets))
+    except ReplayError as exc:
+        raise ValueError(str(exc).replace("--set", "--set", 1)) from None
+    out_dir.mkdir(parents=True, exist_ok=True)
+    variant = out_dir / f"{Path(mission).stem}-variant.yaml"
+    header = f"# {mission} with " + ", ".join(sets) + " (missionkit campaign --set)\n"
+    variant.write_text(header + text, encoding="utf-8")
+    return variant
+
+
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Handler of ``missionkit campaign``; 0 every trial passed, 1 some did not, 2 error."""
     from .campaign import CampaignError, run_campaign
     from .campaign_report import write_campaign
 
     world = args.world or default_world()
+    name = f"campaign-{Path(args.mission).stem}-{Path(world).stem}"
+    out = Path(args.out) if args.out else Path("runs") / name
+    mission = args.mission
+    if args.set:
+        try:
+            mission = str(write_variant(args.mission, args.set, out))
+        except (OSError, ValueError) as exc:
+            print(f"missionkit campaign: {exc}", file=sys.stderr)
+            return 2
     bar = _Bar(sys.stdout, args.quiet)
     try:
         result = run_campaign(
-            args.mission, world, args.trials, vessel=args.vessel, seed=args.seed,
+            mission, world, args.trials, vessel=args.vessel, seed=args.seed,
             jobs=args.jobs, duration_s=args.duration, task=args.task, ray_address=args.ray,
             on_result=bar.update,
         )  # fmt: skip
@@ -95,8 +131,6 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("\nmissionkit campaign: interrupted", file=sys.stderr)
         return 2
-    name = f"campaign-{Path(args.mission).stem}-{Path(world).stem}"
-    out = Path(args.out) if args.out else Path("runs") / name
     try:
         write_campaign(result, out, plots=not args.no_plots)
     except OSError as exc:

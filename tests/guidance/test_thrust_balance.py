@@ -49,7 +49,11 @@ def test_a_pivot_holds_the_surge_against_creeping_ahead() -> None:
     assert (cmd.left, cmd.right) == (pytest.approx(0.3), pytest.approx(-0.9))
     ap = Autopilot(AutopilotConfig(output="diff"))
     creeping = NavState(t_s=0.0, x_m=0.0, y_m=0.0, heading_rad=0.0, sog_mps=0.35, u_mps=0.35)
-    out = ap.step(creeping, TurnInPlace(math.radians(90.0), math.radians(5.0)), 0.1)
+    out = ap.step(creeping, TurnInPlace(math.radians(90.0), math.radians(5.0), hold_surge=True),
+                  0.1)
     left, right = out.command.left, out.command.right
     assert (left - right) / 2 == pytest.approx(0.6)  # the turn effort is kept
     assert (left + right) / 2 == pytest.approx(-0.35)  # 1.0 per m/s against the creep
+    corner = Autopilot(AutopilotConfig(output="diff")).step(
+        creeping, TurnInPlace(math.radians(90.0), math.radians(5.0)), 0.1)
+    assert corner.command.left == -corner.command.right == pytest.approx(0.6)

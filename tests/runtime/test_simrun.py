@@ -154,12 +154,11 @@ def test_autopilot_overrides_reach_the_autopilot() -> None:
     slow = run_simulation(TASK1, CALM, VESSEL, seed=0, duration_s=40.0,
                           autopilot_overrides={"pivot_max_effort": 0.3})
     base = run_simulation(TASK1, CALM, VESSEL, seed=0, duration_s=40.0)
-    # The first corner (about t = 25 s) pivots on the thrusters at the set effort (the
-    # differential part; a common mode holds the surge near zero).
+    # The first corner (about t = 25 s) pivots on the thrusters at the set effort.
     for run, effort in ((base, 0.6), (slow, 0.3)):
         pivot = [m == "corner_turn" for m in run.log.text("mode")]
-        diff = (run.log.column("cmd_left") - run.log.column("cmd_right")) / 2.0
-        assert max(abs(v) for v, p in zip(diff, pivot, strict=True) if p) == pytest.approx(effort)
+        left = run.log.column("cmd_left")
+        assert max(abs(v) for v, p in zip(left, pivot, strict=True) if p) == pytest.approx(effort)
     with pytest.raises(SimRunError, match="autopilot settings"):
         run_simulation(TASK1, CALM, VESSEL, duration_s=1.0, autopilot_overrides={"kpp": 1.0})
     with pytest.raises(SimRunError, match="autopilot settings"):
