@@ -99,3 +99,17 @@ def test_the_command_writes_table_summary_figures_and_page(tmp_path: Path) -> No
     html = (out / "report.html").read_text()
     assert "http://" not in html and "https://" not in html
     assert html.count("data:image/png;base64,") == 2
+
+
+def test_set_runs_a_variant_and_its_trials_re_run_it(tmp_path: Path) -> None:
+    out = tmp_path / "v"
+    assert main(["campaign", TASK1, "--world", CALM, "--trials", "1", "-j", "1",
+                 "--duration", "20", "--out", str(out), "-q", "--no-plots",
+                 "--set", "guidance.kp=1.6"]) in (0, 1)
+    variant = out / "task1_path-variant.yaml"
+    assert "  kp: 1.6 " in variant.read_text()
+    with (out / "trials.csv").open() as f:
+        row = next(csv.DictReader(f))
+    assert str(variant) in row["rerun"]
+    assert main(["campaign", TASK1, "--world", CALM, "--trials", "1", "--out", str(out),
+                 "--set", "guidance.nope.x=1"]) == 2
