@@ -14,19 +14,20 @@ subscribes; foxglove-sdk is imported only when the server starts. Operator's gui
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import logging
 import math
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from missionkit.guidance.state import NavState
+
+from .plain import plain
 
 if TYPE_CHECKING:
     from missionkit.engine.world import World
@@ -139,31 +140,16 @@ def colour_rgba(colour: str | None, confirmed: bool = True) -> tuple[float, floa
     return (r, g, b, 1.0 if confirmed else 0.4)
 
 
-def _plain(value: Any) -> Any:
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        out = {"type": type(value).__name__}
-        for f in dataclasses.fields(value):
-            out[f.name] = _plain(getattr(value, f.name))
-        return out
-    if isinstance(value, tuple | list):
-        return [_plain(v) for v in value]
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    return str(value)
-
-
 def control_message(t_s: float, nav: NavState, request: object, command: object, state: str,
                     output: object = None, target_id: int | None = None) -> dict[str, Any]:
     """The ``/guidance/control`` message (see :data:`CONTROL_SCHEMA`)."""
-    nav_dict = _plain(nav)
+    nav_dict = plain(nav)
     nav_dict.pop("type", None)
-    guidance = _plain(output) if output is not None else None
+    guidance = plain(output) if output is not None else None
     if isinstance(guidance, dict):
         guidance.pop("command", None)
-    return {"t_s": t_s, "state": state, "nav": nav_dict, "request": _plain(request),
-            "command": _plain(command), "guidance": guidance, "target_id": target_id}
+    return {"t_s": t_s, "state": state, "nav": nav_dict, "request": plain(request),
+            "command": plain(command), "guidance": guidance, "target_id": target_id}
 
 
 def _check_nav(t_s: float, nav: NavState) -> None:

@@ -39,6 +39,7 @@ from missionkit.guidance.requests import FollowLegs
 from missionkit.guidance.state import NavState
 
 from .liveview import MAP_TO_LOCAL_QUATERNION, colour_rgba, pose_quaternion
+from .plain import plain
 from .simrun import CONTROL_DT_S, RunRecorder, TickRecord
 
 if TYPE_CHECKING:
@@ -303,26 +304,9 @@ def encode_tracks(tick: int, tracks: Sequence[TrackedObject]) -> str:
     return f'{{"tick":{tick},"tracks":[{",".join(map(_track, tracks))}]}}'
 
 
-def _plain(value: Any) -> Any:
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        out: dict[str, Any] = {"type": type(value).__name__}
-        for f in dataclasses.fields(value):
-            out[f.name] = _plain(getattr(value, f.name))
-        return out
-    if isinstance(value, tuple | list):
-        return [_plain(v) for v in value]
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    return str(value)
-
-
 def encode_request(request: object) -> str:
     """A guidance request as JSON: ``type`` and every field (``null`` for none)."""
-    return json.dumps(_plain(request), separators=(",", ":"))
+    return json.dumps(plain(request), separators=(",", ":"))
 
 
 def encode_output(tick: int, output: Any, request_json: str) -> str:
@@ -506,7 +490,7 @@ class McapRecorder(RunRecorder):
             "hull": {"length_m": run.hull_length_m, "beam_m": run.hull_beam_m},
             "objects": [o.model_dump() for o in run.objects],
             "control_dt_s": CONTROL_DT_S,
-            "autopilot_overrides": _plain(self.autopilot_overrides),
+            "autopilot_overrides": plain(self.autopilot_overrides),
         }
         self._ch["/run"].log(json.dumps(description).encode(), 0, None)
         writer.write_metadata("missionkit.run", {

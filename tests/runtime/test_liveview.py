@@ -348,9 +348,10 @@ def test_colours_and_control_message() -> None:
     assert colour_rgba(None, confirmed=False) == (0.6, 0.6, 0.6, 0.4)
     msg = control_message(1.0, _nav(), None, None, "S0")
     assert msg["request"] is None and msg["command"] is None and msg["guidance"] is None
-    with pytest.raises(ValueError):
-        json.dumps(control_message(1.0, _nav(sog_mps=math.nan), None, None, "S0"),
-                   allow_nan=False)
+    # JSON has no NaN: a non-finite value is sent as null, so strict parsers read it.
+    text = json.dumps(control_message(1.0, _nav(sog_mps=math.nan), None, None, "S0"),
+                      allow_nan=False)
+    assert json.loads(text)["nav"]["sog_mps"] is None
 
 
 def test_config_is_off_by_default_and_checked() -> None:
