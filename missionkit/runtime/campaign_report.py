@@ -248,8 +248,9 @@ def _write_html(result: CampaignResult, summary: dict[str, Any], out: Path) -> P
                    w["error"] or w["failures"], w["rerun"]] for w in s["worst"]]
     cols = [c for c in result.columns() if c not in ("rerun",)]
     trial_rows = [[t.row.get(c, "") for c in cols] for t in result.trials]
+    title = f"campaign: {Path(result.mission).stem} in {Path(result.world).stem}"
     body = [
-        heading("Summary"), key_value_table(head),
+        heading(title, 1), heading("Summary"), key_value_table(head),
         heading("Figures over all trials"),
         table(["figure", "median", "P95", "min", "max", "mean"], stats_rows),
         figure(out / "distributions.png", "distributions of the figures"),
@@ -259,6 +260,5 @@ def _write_html(result: CampaignResult, summary: dict[str, Any], out: Path) -> P
         heading("Every trial"), table(cols, trial_rows),
     ]
     path = out / "report.html"
-    title = f"campaign: {Path(result.mission).stem} in {Path(result.world).stem}"
     path.write_text(page(title, "\n".join(body)), encoding="utf-8")
     return path
