@@ -1,7 +1,9 @@
 """The issue-7 goals: the three competition tasks over seeded layouts, scored, in campaigns.
 
 Per task, ``--trials`` (default 50) seeded trials in the IIVC-like world with track-level
-perception noise and dropouts (worlds/task{1,2,3}_iivc.yaml), Task 3 again with 30 % of
+perception noise and dropouts (worlds/task{1,2,3}_iivc.yaml), Task 1 again with the
+proposed tuning (``--set``, the shipped mission keeps the paper's gains), Task 3 again
+with 30 % of
 the perception frames dropped in bursts (worlds/task3_dropouts.yaml), and
 ``--sensor-trials`` (default 10) of them again with the synthetic camera and lidar and
 the real perception pipeline (worlds/task{1,2,3}_sensors.yaml). Every campaign runs on
@@ -42,6 +44,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from missionkit.runtime.campaign import CampaignResult, run_campaign  # noqa: E402
+from missionkit.runtime.campaign_command import write_variant  # noqa: E402
 from missionkit.runtime.campaign_report import write_campaign  # noqa: E402
 
 MISSIONS = {
@@ -49,15 +52,21 @@ MISSIONS = {
     "task2": "missions/task2_obstacle.yaml",
     "task3": "missions/task3_rescue.yaml",
 }
-#: (world stem, task, uses the sensors)
-CAMPAIGNS = (
-    ("task1_iivc", "task1", False),
-    ("task2_iivc", "task2", False),
-    ("task3_iivc", "task3", False),
-    ("task3_dropouts", "task3", False),
-    ("task1_sensors", "task1", True),
-    ("task2_sensors", "task2", True),
-    ("task3_sensors", "task3", True),
+#: The tuning proposed by the Task 1 study (BENCHMARKS.md, Task 1 accuracy) as
+#: `missionkit campaign --set` items: the shipped mission keeps the paper's gains.
+FOLLOW = "states.course.states.follow.action.follow_path"
+PROPOSED_TASK1 = ("guidance.kp=1.6", "guidance.feedback=course", f"{FOLLOW}.slow_down=true",
+                  f"{FOLLOW}.heading_tolerance=5 deg")
+#: (name, world stem, task, uses the sensors, mission overrides)
+CAMPAIGNS: tuple[tuple[str, str, str, bool, tuple[str, ...]], ...] = (
+    ("task1_iivc", "task1_iivc", "task1", False, ()),
+    ("task1_iivc_proposed", "task1_iivc", "task1", False, PROPOSED_TASK1),
+    ("task2_iivc", "task2_iivc", "task2", False, ()),
+    ("task3_iivc", "task3_iivc", "task3", False, ()),
+    ("task3_dropouts", "task3_dropouts", "task3", False, ()),
+    ("task1_sensors", "task1_sensors", "task1", True, ()),
+    ("task2_sensors", "task2_sensors", "task2", True, ()),
+    ("task3_sensors", "task3_sensors", "task3", True, ()),
 )
 
 
@@ -137,17 +146,18 @@ def main(argv: list[str] | None = None) -> int:
                    f"{platform.python_version()}",
         "campaigns": {},
     }
-    for stem, task, sensors in CAMPAIGNS:
+    for stem, world_stem, task, sensors, sets in CAMPAIGNS:
         if only and stem not in only:
             continue
-        world = f"worlds/{stem}.yaml"
-        if not Path(world).is_file():
-            print(f"{stem}: {world} missing, skipped")
-            continue
+        world = f"worlds/{world_stem}.yaml"
         trials = args.sensor_trials if sensors else args.trials
+        out = Path(args.out) / stem
+        mission = MISSIONS[task]
+        if sets:
+            mission = str(write_variant(mission, list(sets), out))
         t0 = time.perf_counter()
-        result = run_campaign(MISSIONS[task], world, trials, jobs=args.jobs, task=task)
-        write_campaign(result, Path(args.out) / stem)
+        result = run_campaign(mission, world, trials, jobs=args.jobs, task=task)
+        write_campaign(result, out)
         figures, misses = check_goals(task, result)
         report["campaigns"][stem] = {"figures": figures, "misses": misses}
         print(f"\n{stem} ({trials} trials, {time.perf_counter() - t0:.0f} s):")
