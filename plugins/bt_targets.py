@@ -84,7 +84,8 @@ class _TargetLegs(ActionBehaviour):
 
     def _mark(self) -> None:
         if not self.marked and self.target is not None:
-            self.world.mark(self.target.id, getattr(self.params, "mark", self.mark_as))
+            self.world.mark(self.target.id, getattr(self.params, "mark", self.mark_as),
+                            at=self.target)
             self.marked = True
 
 
@@ -161,7 +162,7 @@ class GateCenter(_TargetLegs):
     def _mark(self) -> None:
         if not self.marked:
             super()._mark()
-            self.world.mark(self.other.id, self.mark_as)
+            self.world.mark(self.other.id, self.mark_as, at=self.other)
 
     def step(self) -> Status:
         status = super().step()

@@ -189,9 +189,12 @@ class World:
             self.plans[key] = plan
         return plan
 
-    def mark(self, track_id: int, status: str) -> None:
+    def mark(self, track_id: int, status: str, at: TrackedObject | None = None) -> None:
+        """Give a ball a status, remembered at its place (its live track's position,
+        else its landmark's, else ``at``: the action's own copy of the target, for a
+        track the tracker renumbered meanwhile)."""
         self.status[track_id] = status
-        track = self.tracks.get(track_id) or self.landmarks.get(track_id)
+        track = self.tracks.get(track_id) or self.landmarks.get(track_id) or at
         if track is not None:
             self.places[track_id] = (track.x_m, track.y_m, track.colour, status)
         if self.target_id == track_id:

@@ -131,3 +131,10 @@ def test_a_ball_seen_on_the_way_round_replans_the_detour() -> None:
     assert second is not first and isinstance(second, FollowLegs)
     for p in second.waypoints[1:-1]:
         assert math.dist(p, (after[0] - 3.0, after[1])) >= 3.0
+
+
+def test_a_ball_renumbered_during_the_action_is_marked_where_the_action_saw_it() -> None:
+    seen_at_plan = TrackedObject(30, "yellow", 74.8, -0.2)
+    w = world(TrackedObject(34, "yellow", 74.7, -0.1))  # id 30 is gone, 34 took its place
+    w.mark(30, "passed", at=seen_at_plan)
+    assert not w.seen("yellow") and w.status_of(w.tracks[34]) == "passed"
