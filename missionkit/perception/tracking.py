@@ -492,8 +492,10 @@ class Tracker:
             return False
         if d < cfg.merge_distance_m:
             return True
-        if a.seen_by & b.seen_by:
-            return False  # one sensor told them apart in this call
+        if (a.seen_by & b.seen_by) - _BIASED_SOURCES:
+            # One sensor told them apart in this call. Not the camera: it sees some
+            # balls twice, as blobs metres apart along the line of sight.
+            return False
         # Within merge_sigmas of the combined covariance. With a colourless track, at
         # most max_gate_m: a far camera track's range error of metres must not give
         # its colour to a lidar track of another ball behind or before it.

@@ -209,3 +209,30 @@ def test_a_second_camera_blob_along_the_line_of_sight_does_not_start_a_track() -
 
     assert after(46.5, 0.0) == [1]  # 6.5 m along: inside the ball's gate, the same ball
     assert after(40.0, 6.5) == [1, 2]  # 6.5 m across: another ball
+
+
+def test_two_camera_blobs_of_one_ball_do_not_keep_two_tracks() -> None:
+    """The camera sees some balls twice, blobs metres apart along the line of sight:
+    a camera-only track 3.5 m long is merged into the ball's lidar track although the
+    camera saw both in the same call (the lidar seeing both would keep them apart)."""
+    tracker = Tracker()
+    for k in range(10):  # camera only, two blobs a frame: on the ball and 3.5 m long
+        out = tracker.update([
+            LocalDetection(k * DT, "camera", "black", 40.0, 0.0, 4.5, 0.5, 1.0, 0.0, 0.45),
+            LocalDetection(k * DT, "camera", "black", 43.5, 0.0, 4.5, 0.5, 1.0, 0.0, 0.45),
+        ], k * DT)
+    for k in range(10, 15):  # the lidar reaches the ball
+        out = tracker.update([
+            LocalDetection(k * DT, "lidar", None, 40.0, 0.0, 0.1),
+            LocalDetection(k * DT, "camera", "black", 40.0, 0.0, 4.5, 0.5, 1.0, 0.0, 0.45),
+            LocalDetection(k * DT, "camera", "black", 43.5, 0.0, 4.5, 0.5, 1.0, 0.0, 0.45),
+        ], k * DT)
+        assert len(out) == 1
+    (track,) = out
+    assert track.colour == "black" and track.x_m == pytest.approx(40.0, abs=0.05)
+    # Two lidar fixes 3.5 m apart are two balls, whatever the camera says.
+    tracker = Tracker()
+    for k in range(10):
+        out = tracker.update([LocalDetection(k * DT, "lidar", None, 40.0, 0.0, 0.1),
+                              LocalDetection(k * DT, "lidar", None, 43.5, 0.0, 0.1)], k * DT)
+    assert len(out) == 2
