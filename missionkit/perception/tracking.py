@@ -46,8 +46,10 @@ weighed as the ellipse it is (:class:`~missionkit.perception.fusion.LocalDetecti
    (predicted, ``last_detection_t_s`` unchanged) for ``hold_s``, then deleted;
 6. two tracks of compatible colours closer than ``merge_distance_m``, or within
    ``merge_sigmas`` in their combined covariance (at most ``max_gate_m`` when one
-   has no colour yet) when no single source saw both in this call, are merged into
-   the older one (the smaller id), by inverse covariance: a camera-only track short
+   has no colour yet) when no single source but the camera saw both in this call
+   (it sees some balls twice, blobs metres apart along the line of sight), are
+   merged into the older one (the smaller id), by inverse covariance: a camera-only
+   track short
    of its ball and the lidar's track of the same ball, along the camera's line of
    sight, become one.
 
@@ -101,8 +103,8 @@ class TrackerConfig:
         hold_s: How long a confirmed track is kept without any detection (>= 2 s).
         merge_distance_m: Tracks closer than this are always merged.
         merge_sigmas: Tracks within this many combined sigmas (at most ``max_gate_m``
-            if one has no colour) are merged unless one source saw both in the same
-            call.
+            if one has no colour) are merged unless one source other than the camera
+            saw both in the same call.
         colour_mismatch_cost: Added to a pair's normalised cost (0..1) when the
             detection's colour differs from the track's.
         size_smoothing: Weight of a new size measurement (exponential average).
