@@ -49,9 +49,8 @@ weighed as the ellipse it is (:class:`~missionkit.perception.fusion.LocalDetecti
    has no colour yet) when no single source but the camera saw both in this call
    (it sees some balls twice, blobs metres apart along the line of sight), are
    merged into the older one (the smaller id), by inverse covariance: a camera-only
-   track short
-   of its ball and the lidar's track of the same ball, along the camera's line of
-   sight, become one.
+   track short of its ball and the lidar's track of the same ball, along the
+   camera's line of sight, become one.
 
 Colour is a vote over the track's detections weighted by confidence: only sources
 in ``vote_sources`` vote (lidar and radar carry no colour). Everything is
