@@ -23,11 +23,22 @@ DONE_STATUSES = frozenset({"rescued", "passed"})
 #: A track this close to where a ball was marked (and of a compatible colour) is that
 #: ball under a new track id: trackers renumber a ball they lost sight of for a while.
 MARK_RADIUS_M = 3.0
+#: ... or within twice its own sigma, up to this (a camera-only track seen from 40 m
+#: sits metres off along the line of sight, and says so in its sigma).
+MARK_RADIUS_MAX_M = 6.0
 #: `seen(c)` counts a track predicted through a dropout only this long after its last
 #: real detection (so a target declared lost is not "seen" again until it is detected).
 SEEN_HOLD_S = 2.0
 
-__all__ = ["DONE_STATUSES", "MARK_RADIUS_M", "SEEN_HOLD_S", "Plan", "TrackedObject", "World"]
+__all__ = [
+    "DONE_STATUSES",
+    "MARK_RADIUS_M",
+    "MARK_RADIUS_MAX_M",
+    "SEEN_HOLD_S",
+    "Plan",
+    "TrackedObject",
+    "World",
+]
 
 
 @dataclass
@@ -167,9 +178,10 @@ class World:
         status = self.status.get(track.id)
         if status is not None:
             return status
+        radius = max(MARK_RADIUS_M, min(2.0 * track.sigma_m, MARK_RADIUS_MAX_M))
         for key, (x, y, colour, mark) in self.places.items():
             if (colour is None or track.colour is None or colour == track.colour) and (
-                math.hypot(track.x_m - x, track.y_m - y) < MARK_RADIUS_M
+                math.hypot(track.x_m - x, track.y_m - y) < radius
             ):
                 # One place per ball: it moves to the new track, which keeps it current.
                 del self.places[key]
@@ -318,6 +330,10 @@ class World:
         if self.target_id is not None and (
             (t := self.tracks.get(self.target_id)) is None or t.colour == colour
         ) and not math.isnan(self.target_last_detection_t_s):
+            if t is not None and self.status_of(t) in DONE_STATUSES:
+                # The target turned out to be a ball already done (its track moved onto
+                # a marked place): it is gone as a target, so `lost` ends the approach.
+                return math.inf
             return self.t_s - self.target_last_detection_t_s
         target = self.nearest(colour)
         return NAN if target is None else self.t_s - target.last_detection_t_s

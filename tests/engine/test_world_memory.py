@@ -138,3 +138,20 @@ def test_a_ball_renumbered_during_the_action_is_marked_where_the_action_saw_it()
     w = world(TrackedObject(34, "yellow", 74.7, -0.1))  # id 30 is gone, 34 took its place
     w.mark(30, "passed", at=seen_at_plan)
     assert not w.seen("yellow") and w.status_of(w.tracks[34]) == "passed"
+
+
+def test_a_far_camera_track_near_a_done_ball_is_that_ball_and_ends_an_approach() -> None:
+    w = world(TrackedObject(1, "yellow", 40.0, 5.0, last_detection_t_s=0.0))
+    w.mark(1, "rescued")
+    # Seen again from 45 m by the camera alone: 4.5 m short, and its sigma says so.
+    far = TrackedObject(9, "yellow", 35.5, 5.0, sigma_m=3.0, last_detection_t_s=0.0)
+    w.update_tracks([far])
+    assert not w.seen("yellow")
+    # A target locked before its track moved onto the marked place: lost at once.
+    w2 = world(TrackedObject(1, "yellow", 40.0, 5.0, last_detection_t_s=0.0))
+    w2.mark(1, "rescued")
+    w2.update_tracks([TrackedObject(5, "yellow", 30.0, 5.0, last_detection_t_s=0.0)])
+    w2.lock(w2.tracks[5])
+    assert w2.lost("yellow") == 0.0
+    w2.update_tracks([TrackedObject(5, "yellow", 39.0, 5.0, last_detection_t_s=0.0)])
+    assert w2.lost("yellow") == math.inf
