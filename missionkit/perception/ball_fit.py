@@ -239,7 +239,14 @@ class BallFitter:
         cam = self.camera
         samples = disc_sample_rays(axes, halves, pixel_rad)
         k, s = samples.shape[:2]
-        px = np.round(cam.project(samples.reshape(-1, 3))).astype(np.int64).reshape(k, s, 2)
+        flat = samples.reshape(-1, 3)
+        # A wide candidate cone at the image's side edge can reach behind the camera:
+        # those samples are simply not in the image (the projection is undefined).
+        front = flat[:, 2] > 1e-6
+        px = np.full((k * s, 2), -1, dtype=np.int64)
+        if front.any():
+            px[front] = np.round(cam.project(flat[front])).astype(np.int64)
+        px = px.reshape(k, s, 2)
         in_image = (
             (px[..., 0] >= 0) & (px[..., 1] >= 0)
             & (px[..., 0] < cam.image_width) & (px[..., 1] < cam.image_height)
