@@ -43,6 +43,9 @@ class _Detour:
     request: FollowLegs
     pivot: TurnInPlace | None = None
     planned_t_s: float = 0.0
+    #: Set for a way out of a zone the boat is inside: (centre, clearance); the detour
+    #: ends once the boat is out, not at a point beyond the object.
+    exit_of: tuple[XY, float] | None = None
 
 
 class KeepClear:
@@ -96,7 +99,10 @@ class KeepClear:
         if det is not None:
             if not _same_intent(det.original, original, world):
                 self._detour = None  # the action changed its mind; judge afresh
-            elif math.dist(boat, det.point) < self.reached_m or _passed(boat, det):
+            elif math.dist(boat, det.point) < self.reached_m or (
+                math.dist(boat, det.exit_of[0]) >= det.exit_of[1] if det.exit_of
+                else _passed(boat, det)
+            ):
                 self._detour = None
                 return self._resume(original, request, world)
             elif self._new_on_the_way(det, boat, world):
@@ -127,22 +133,30 @@ class KeepClear:
                 return self._resume(original, request, world)
             return request
         obstacle, clearance = hit
+        centre = (obstacle.x_m, obstacle.y_m)
         before, after = self._detour_points(boat, target, obstacle, clearance)
-        points = (boat, before, after, target) if math.dist(boat, before) > 0.5 else (
-            before, after, target
-        )
+        exit_of = None
+        if math.dist(boat, centre) < clearance:
+            # Inside the zone already: straight out to its edge beside the object, then
+            # on to the goal (a point "after" the object could lie behind the boat).
+            points: tuple[XY, ...] = (boat, before, target)
+            after, exit_of = before, (centre, clearance)
+        elif math.dist(boat, before) > 0.5:
+            points = (boat, before, after, target)
+        else:
+            points = (before, after, target)
         detour = FollowLegs(
             waypoints=points, speed_mps=_speed_of(request), victory_radius_m=self.reached_m
         )
         # Close to the object and pointing the wrong way (leaving an orbit, say): turn
         # on the spot first, since turning under way would carry the boat into it.
-        first = points[1] if len(points) == 4 else points[0]
+        first = points[1] if points[0] == boat else points[0]
         heading = math.atan2(first[1] - boat[1], first[0] - boat[0])
         pivot = None
         near = math.dist(boat, (obstacle.x_m, obstacle.y_m)) < clearance + 2 * self.margin_m + 3
         if near and abs(math.remainder(heading - nav.heading_rad, 2 * math.pi)) > math.pi / 3:
             pivot = TurnInPlace(heading, self.pivot_done_rad, hold_surge=True)
-        self._detour = _Detour(original, obstacle.id, after, detour, pivot, world.t_s)
+        self._detour = _Detour(original, obstacle.id, after, detour, pivot, world.t_s, exit_of)
         self.detours += 1
         return pivot or detour
 

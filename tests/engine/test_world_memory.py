@@ -155,3 +155,17 @@ def test_a_far_camera_track_near_a_done_ball_is_that_ball_and_ends_an_approach()
     assert w2.lost("yellow") == 0.0
     w2.update_tracks([TrackedObject(5, "yellow", 39.0, 5.0, last_detection_t_s=0.0)])
     assert w2.lost("yellow") == math.inf
+
+
+def test_the_way_out_of_a_zone_ends_once_out() -> None:
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    w = world(TrackedObject(3, "black", 2.0, 0.5))  # 2 m ahead, inside its 3 m zone
+    goal = FollowLegs(waypoints=((0.0, 0.0), (40.0, 1.0)), speed_mps=1.5)
+    out = kc.apply(goal, w)
+    assert kc.detouring
+    legs = out.waypoints if isinstance(out, FollowLegs) else kc._detour.request.waypoints
+    exit_point = legs[1]
+    assert math.dist(exit_point, (2.0, 0.5)) >= 3.0 and legs[-1] == (40.0, 1.0)
+    # Out of the zone (not yet at the exit point): the plan goes on.
+    w.update_nav(NavState(t_s=0.0, x_m=2.0, y_m=-3.2, heading_rad=0.0, sog_mps=1.0))
+    assert kc.apply(goal, w) is goal and not kc.detouring
