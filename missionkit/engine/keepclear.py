@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, GuidanceRequest, TurnInPlace
@@ -183,17 +183,11 @@ class KeepClear:
         bearing = math.atan2(target[1] - boat[1], target[0] - boat[0])
         if abs(math.remainder(bearing - nav.heading_rad, 2 * math.pi)) < self.pivot_done_rad:
             return request
-        for rule in self.rules:
-            for obj in world.obstacles():
-                if obj.colour != rule.colour:
-                    continue
-                centre = (obj.x_m, obj.y_m)
-                if math.dist(centre, target) < rule.clearance_m:
-                    continue
-                s, d = _segment_distance(centre, boat, ahead)
-                if d < rule.clearance_m and s > 0.0:
-                    self.pivots += 1
-                    return TurnInPlace(bearing, self.pivot_done_rad, hold_surge=True)
+        for _obj, centre, clearance in self._zones(world, target):
+            s, d = _segment_distance(centre, boat, ahead)
+            if d < clearance and s > 0.0:
+                self.pivots += 1
+                return TurnInPlace(bearing, self.pivot_done_rad, hold_surge=True)
         return request
 
     def _resume(
@@ -212,21 +206,30 @@ class KeepClear:
         self, boat: XY, target: XY, world: World, skip: int | None = None
     ) -> tuple[TrackedObject, float] | None:
         best: tuple[float, TrackedObject, float] | None = None
-        for rule in self.rules:
-            for track in world.obstacles():
-                if track.colour != rule.colour or track.id == skip:
-                    continue
-                centre = (track.x_m, track.y_m)
-                if math.dist(centre, target) < rule.clearance_m:
-                    continue  # the goal itself is inside the zone: nothing to bend around
-                s, d = _segment_distance(centre, boat, target)
-                if d >= rule.clearance_m or s >= 1.0:
-                    continue
-                if s == 0.0 and _leaving(boat, target, centre):
-                    continue  # inside the zone already, and heading out of it
-                if best is None or s < best[0]:
-                    best = (s, track, rule.clearance_m)
+        for track, centre, clearance in self._zones(world, target, skip):
+            s, d = _segment_distance(centre, boat, target)
+            if d >= clearance or s >= 1.0:
+                continue
+            if s == 0.0 and _leaving(boat, target, centre):
+                continue  # inside the zone already, and heading out of it
+            if best is None or s < best[0]:
+                best = (s, track, clearance)
         return None if best is None else (best[1], best[2])
+
+    def _zones(
+        self, world: World, target: XY, skip: int | None = None
+    ) -> Iterator[tuple[TrackedObject, XY, float]]:
+        """(object, centre, clearance) of every keep-clear zone to bend around: objects
+        of a rule's colour, except ``skip`` and those whose zone holds the goal itself
+        (nothing to bend around then)."""
+        obstacles = world.obstacles()
+        for rule in self.rules:
+            for obj in obstacles:
+                if obj.colour != rule.colour or obj.id == skip:
+                    continue
+                centre = (obj.x_m, obj.y_m)
+                if math.dist(centre, target) >= rule.clearance_m:
+                    yield obj, centre, rule.clearance_m
 
     def _detour_points(
         self, boat: XY, target: XY, obstacle: TrackedObject, clearance: float

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import csv
 import importlib
-import json
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -33,6 +32,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from missionkit.scoring.record import read_json_object
 
 from . import htmlpage as hp
 from .runfolder import CSV_FILE, SCENE_FILE, SUMMARY_FILE
@@ -152,17 +153,7 @@ class ScoreView:
 
 
 def _read_json(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise ReportError(f"{path}: missing (not a run folder? `missionkit sim` writes one)")
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ReportError(f"{path}:{exc.lineno}:{exc.colno}: bad JSON: {exc.msg}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ReportError(f"{path}: cannot read: {exc}") from None
-    if not isinstance(data, dict):
-        raise ReportError(f"{path}: expected a JSON object, got {type(data).__name__}")
-    return data
+    return read_json_object(path, ReportError, "not a run folder? `missionkit sim` writes one")
 
 
 def _check_scene(path: Path, scene: Mapping[str, Any]) -> None:

@@ -32,7 +32,7 @@ from missionkit.sim.perception_config import PerceptionSim
 from missionkit.sim.vessel import VesselState
 from missionkit.sim.world import World, WorldObject
 
-from .simsetup import SimRunError
+from .simsetup import SimRunError, world_tracks
 
 __all__ = [
     "DETECTION_SALT",
@@ -72,11 +72,7 @@ class PerfectPerception:
     """Every ball within ``range_m`` of the true position as a perfect, confirmed track."""
 
     def __init__(self, objects: Sequence[WorldObject], range_m: float) -> None:
-        self._tracks = [
-            TrackedObject(int(o.id if o.id is not None else i + 1), o.colour, o.x_m, o.y_m,
-                          sigma_m=0.05, size_m=o.size_m)
-            for i, o in enumerate(objects)
-        ]
+        self._tracks = world_tracks(objects)
         self.range_m = range_m
         self.frames: dict[str, Any] = {}
 

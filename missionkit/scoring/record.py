@@ -34,6 +34,7 @@ __all__ = [
     "RunRecord",
     "ScoringError",
     "load_run",
+    "read_json_object",
     "record_from_run",
 ]
 
@@ -172,17 +173,28 @@ def _opt_float(value: Any) -> float:
     return float(value)
 
 
-def _read_json(path: Path) -> dict[str, Any]:
+def read_json_object(path: Path, error: type[Exception] = ScoringError,
+                     missing: str = "not a run folder?") -> dict[str, Any]:
+    """A run folder's JSON file (``summary.json``, ``scene.json``) as a dict.
+
+    Args:
+        path: The file.
+        error: Exception raised for every problem (the caller's own error type).
+        missing: What to add when the file is not there.
+
+    Raises:
+        error: The file is missing, unreadable, not JSON (with line:col) or not an object.
+    """
     if not path.is_file():
-        raise ScoringError(f"{path}: missing (not a run folder?)")
+        raise error(f"{path}: missing ({missing})")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
-        raise ScoringError(f"{path}:{exc.lineno}:{exc.colno}: bad JSON: {exc.msg}") from None
+        raise error(f"{path}:{exc.lineno}:{exc.colno}: bad JSON: {exc.msg}") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise ScoringError(f"{path}: cannot read: {exc}") from None
+        raise error(f"{path}: cannot read: {exc}") from None
     if not isinstance(data, dict):
-        raise ScoringError(f"{path}: expected a JSON object, got {type(data).__name__}")
+        raise error(f"{path}: expected a JSON object, got {type(data).__name__}")
     return data
 
 
@@ -328,8 +340,8 @@ def load_run(folder: str | Path) -> RunRecord:
     if not folder.is_dir():
         raise ScoringError(f"{folder}: no such run folder")
     summary_path, scene_path = folder / SUMMARY_FILE, folder / SCENE_FILE
-    summary = _read_json(summary_path)
-    scene = _read_json(scene_path)
+    summary = read_json_object(summary_path)
+    scene = read_json_object(scene_path)
     cols = _read_csv(folder / CSV_FILE)
     sw, cw = str(summary_path), str(scene_path)
     hull = _key(scene, "hull", cw, dict)
