@@ -152,7 +152,7 @@ class Engine:
         self.keep_clear = KeepClear(
             [KeepClearRule(k.colour, k.clearance) for k in mission.keep_clear]
         )
-        self.world.zones = tuple((k.colour, k.clearance) for k in mission.keep_clear)
+        self.world.zones = tuple((r.colour, r.clearance_m) for r in self.keep_clear.rules)
         self._machine = self._build_machine(mission)
         self._fence = (
             [p.as_tuple() for p in mission.limits.geofence] if mission.limits.geofence else None

@@ -95,7 +95,7 @@ def write_variant(mission: str, sets: list[str], out_dir: Path) -> Path:
         text = apply_overrides(Path(mission).read_text(encoding="utf-8"),
                                parse_overrides(sets))
     except ReplayError as exc:
-        raise ValueError(str(exc).replace("--set", "--set", 1)) from None
+        raise ValueError(str(exc)) from None
     out_dir.mkdir(parents=True, exist_ok=True)
     variant = out_dir / f"{Path(mission).stem}-variant.yaml"
     header = f"# {mission} with " + ", ".join(sets) + " (missionkit campaign --set)\n"
