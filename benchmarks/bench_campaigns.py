@@ -7,7 +7,7 @@ with 30 % of
 the perception frames dropped in bursts (worlds/task3_dropouts.yaml), and
 ``--sensor-trials`` (default 10) of them again with the synthetic camera and lidar and
 the real perception pipeline (worlds/task{1,2,3}_sensors.yaml). Every campaign runs on
-every local core through :func:`missionkit.runtime.campaign.run_campaign` and is written
+every local core through :func:`missionkit.campaigns.campaign.run_campaign` and is written
 to ``runs/bench/<world>/`` (trials.csv, summary.json, report.html).
 
 Goals checked (from the issue):
@@ -43,9 +43,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from missionkit.runtime.campaign import CampaignResult, run_campaign  # noqa: E402
-from missionkit.runtime.campaign_command import write_variant  # noqa: E402
-from missionkit.runtime.campaign_report import write_campaign  # noqa: E402
+from missionkit.campaigns.campaign import CampaignResult, run_campaign  # noqa: E402
+from missionkit.campaigns.page import write_campaign  # noqa: E402
+from missionkit.cli.campaign import write_variant  # noqa: E402
 
 MISSIONS = {
     "task1": "missions/task1_path.yaml",

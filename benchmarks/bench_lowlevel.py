@@ -37,10 +37,10 @@ if str(ROOT) not in sys.path:
 
 from missionkit.links.mqtt_frames import CtrlFrame  # noqa: E402
 from missionkit.links.mqtt_link import MqttLink, MqttLinkConfig  # noqa: E402
-from missionkit.runtime.lowlevel_config import make_config  # noqa: E402
-from missionkit.runtime.lowlevel_core import EmbeddedController  # noqa: E402
-from missionkit.runtime.lowlevel_sensors import balls_from_objects  # noqa: E402
-from missionkit.runtime.lowlevel_sim import LowLevelEmulator  # noqa: E402
+from missionkit.lowlevel.config import make_config  # noqa: E402
+from missionkit.lowlevel.core import EmbeddedController  # noqa: E402
+from missionkit.lowlevel.emulator import LowLevelEmulator  # noqa: E402
+from missionkit.lowlevel.sensors import balls_from_objects  # noqa: E402
 from missionkit.sim import Simulator, load_vessel, load_world  # noqa: E402
 
 BALLS = balls_from_objects([{"x_m": 20.0, "y_m": 0.0}, {"x_m": 35.0, "y_m": -10.0}])

@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from missionkit.engine.registry import Registry  # noqa: E402
-from missionkit.runtime.simrun import run_simulation  # noqa: E402
-from missionkit.runtime.simsetup import load_mission  # noqa: E402
+from missionkit.simrun.run import run_simulation  # noqa: E402
+from missionkit.simrun.setup import load_mission  # noqa: E402
 
 MISSION = ROOT / "missions" / "task1_path.yaml"
 WORLD = ROOT / "worlds" / "iivc.yaml"

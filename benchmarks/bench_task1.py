@@ -19,7 +19,7 @@ loop as ``missionkit sim``. Strategies are variants of the validated mission tex
 Sea states are the worlds of the same name in ``worlds/``, plus ``wind_3`` (3 m/s wind
 alone, built in memory here) for the goal on wind alone.
 
-Scores are on the true position (missionkit.runtime.metrics): the paper's mean
+Scores are on the true position (missionkit.simrun.metrics): the paper's mean
 cross-track error (samples within 5 m of a waypoint excluded), straight-leg P95 (samples
 10 m or more from every waypoint), corner overshoot (largest distance outside a corner)
 and completion time. The table gives medians over seeds, and the goals are checked.
@@ -123,7 +123,7 @@ def _mission(strategy: str, overrides_json: str) -> Any:
 
 def one_run(job: tuple[str, str, int, str, str]) -> dict[str, Any]:
     """Run one (state, strategy, seed) and return its summary."""
-    from missionkit.runtime.simrun import run_simulation
+    from missionkit.simrun.run import run_simulation
 
     state, strategy, seed, overrides_json, autopilot_json = job
     mission, registry = _mission(strategy, overrides_json)

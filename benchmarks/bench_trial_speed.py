@@ -5,7 +5,7 @@ in ``worlds/task3_sensors.yaml`` when that file exists, else ``worlds/task3_demo
 with its perception section set to ``mode: sensors`` (camera 10 fps 1280 x 720, lidar
 10 Hz). Every tick runs the whole closed loop (engine, guidance, 20 Hz physics, INS)
 and the ``sensors`` perception model: both renderers, the real OpenCV detector and
-Open3D lidar pipeline, fusion and the tracker (:mod:`missionkit.runtime.simsensors`).
+Open3D lidar pipeline, fusion and the tracker (:mod:`missionkit.sim.perception.sensors`).
 
 Printed: the real-time factor (simulated time over the loop's wall time, as
 ``SimRun.realtime_factor``) and the split per frame as medians: render camera,
@@ -35,11 +35,11 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import missionkit.runtime.simrun as simrun  # noqa: E402
-from missionkit.runtime.simrun import RunRecorder, TickRecord, run_simulation  # noqa: E402
-from missionkit.runtime.simsensors import STAGES, SensorPerception  # noqa: E402
-from missionkit.sim.perception_config import PerceptionSim  # noqa: E402
+import missionkit.simrun.run as simrun  # noqa: E402
+from missionkit.sim.perception.config import PerceptionSim  # noqa: E402
+from missionkit.sim.perception.sensors import STAGES, SensorPerception  # noqa: E402
 from missionkit.sim.world import World, load_world  # noqa: E402
+from missionkit.simrun.run import RunRecorder, TickRecord, run_simulation  # noqa: E402
 
 MISSION = ROOT / "missions" / "task3_rescue.yaml"
 VESSEL = ROOT / "vessels" / "iivc_catamaran.yaml"

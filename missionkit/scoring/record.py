@@ -2,7 +2,7 @@
 
 A :class:`RunRecord` is built either from a run folder on disk (:func:`load_run`, the
 ``timeseries.csv``, ``summary.json`` and ``scene.json`` that
-:func:`missionkit.runtime.runfolder.write_run_folder` writes) or from a run still in
+:func:`missionkit.simrun.folder.write_run_folder` writes) or from a run still in
 memory (:func:`record_from_run`, so a campaign can score without writing CSV). Both
 give the same record for the same run: the in-memory path reads the run's own
 ``summary()``, whose numbers are rounded exactly as ``summary.json``'s are.

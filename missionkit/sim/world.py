@@ -26,7 +26,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from missionkit.sim.perception_config import PerceptionSim
+from missionkit.sim.perception.config import PerceptionSim
 from missionkit.sim.seastate import SEA_STATES, SeaState
 from missionkit.sim.yamlpos import format_validation_error, read_yaml
 

@@ -207,9 +207,9 @@ def test_radar_and_lidar_readers_against_the_lowlevel_emulator() -> None:
     import numpy as np
 
     from missionkit.links.lidar_udp import LidarUdpReader
-    from missionkit.runtime.lowlevel_config import make_config
-    from missionkit.runtime.lowlevel_sensors import balls_from_objects
-    from missionkit.runtime.lowlevel_sim import LowLevelEmulator
+    from missionkit.lowlevel.config import make_config
+    from missionkit.lowlevel.emulator import LowLevelEmulator
+    from missionkit.lowlevel.sensors import balls_from_objects
     from missionkit.sim import Simulator, load_vessel, load_world
 
     sim = Simulator(load_vessel("vessels/iivc_catamaran.yaml"), load_world("worlds/calm.yaml"), 2)

@@ -34,7 +34,7 @@ def test_detect_subprocess_prints_json_lines(tmp_path: Path) -> None:
 
 
 def test_detect_module_imports_only_argparse() -> None:
-    proc = _run("-c", "import sys, missionkit.perception.detect_command as m; "
+    proc = _run("-c", "import sys, missionkit.cli.detect as m; "
                       "print(sorted(k for k in ('cv2', 'open3d', 'numpy', 'matplotlib') "
                       "if k in sys.modules))")
     assert proc.returncode == 0, proc.stderr

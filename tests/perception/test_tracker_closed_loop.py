@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from missionkit.runtime.simrun import RunRecorder, TickRecord, run_simulation
+from missionkit.simrun.run import RunRecorder, TickRecord, run_simulation
 
 ROOT = Path(__file__).resolve().parents[2]
 SEARCH_M = 8.0  # a confirmed track this close to a ball is a track of it

@@ -17,8 +17,6 @@ import yaml
 from missionkit.engine.registry import Registry
 from missionkit.mission.model import Mission
 from missionkit.mission.validate import validate_file
-from missionkit.runtime.runfolder import write_run_folder
-from missionkit.runtime.simrun import SimRun, run_simulation
 from missionkit.scoring import (
     Ball,
     RunRecord,
@@ -29,6 +27,8 @@ from missionkit.scoring import (
     score_task2,
     score_task3,
 )
+from missionkit.simrun.folder import write_run_folder
+from missionkit.simrun.run import SimRun, run_simulation
 
 ROOT = Path(__file__).resolve().parents[2]
 VESSEL = ROOT / "vessels" / "iivc_catamaran.yaml"

@@ -12,9 +12,9 @@ import pytest
 
 from missionkit.engine.registry import Registry
 from missionkit.mission.model import Mission
-from missionkit.runtime.simsetup import load_mission
 from missionkit.sim.layout import resolve_objects
 from missionkit.sim.world import World, WorldError, WorldObject, world_from_mapping
+from missionkit.simrun.setup import load_mission
 
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = range(300)

@@ -10,12 +10,12 @@ import pytest
 
 from missionkit.engine.registry import Registry
 from missionkit.mission.model import Mission
-from missionkit.runtime import run_simulation
-from missionkit.runtime.simsetup import load_mission
 from missionkit.sim.layout import resolve_objects
-from missionkit.sim.perception_config import PerceptionSim
+from missionkit.sim.perception.config import PerceptionSim
 from missionkit.sim.seastate import SEA_STATES
 from missionkit.sim.world import World, load_world
+from missionkit.simrun.run import run_simulation
+from missionkit.simrun.setup import load_mission
 
 ROOT = Path(__file__).resolve().parents[2]
 VESSEL = ROOT / "vessels" / "iivc_catamaran.yaml"

@@ -1,0 +1,158 @@
+"""`missionkit sim MISSION`: run a mission closed loop in the simulator, write a run folder.
+
+Only argparse is imported at module level (``missionkit validate`` stays fast); the
+engine, simulator and matplotlib are imported by the handler.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any, TextIO
+
+DEFAULT_VESSEL = "vessels/iivc_catamaran.yaml"
+_WORLD_CHOICES = ("worlds/iivc.yaml", "worlds/calm.yaml")
+
+
+def default_world() -> str:
+    """``worlds/iivc.yaml`` if present (the paper's sea), else ``worlds/calm.yaml``."""
+    for candidate in _WORLD_CHOICES:
+        if Path(candidate).is_file():
+            return candidate
+    return _WORLD_CHOICES[-1]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``sim`` subcommand to the ``missionkit`` parser."""
+    p = subparsers.add_parser(
+        "sim",
+        help="run a mission in the simulator; writes a run folder (CSV, summary, plots)",
+        description="Run MISSION closed loop in the built-in simulator (control 10 Hz, "
+        "physics 20 Hz, simulated time) and write runs/<mission>-<seed>/ with the time "
+        "series, summary.json and PNG plots.",
+    )
+    p.add_argument("mission", metavar="MISSION", help="mission file (YAML)")
+    p.add_argument("--world", metavar="W", default=None,
+                   help="world file (default: worlds/iivc.yaml, else worlds/calm.yaml)")
+    p.add_argument("--vessel", metavar="V", default=DEFAULT_VESSEL,
+                   help=f"vessel file (default: {DEFAULT_VESSEL})")
+    p.add_argument("--seed", metavar="N", type=int, default=0, help="seed (default 0)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="run folder (default: runs/<mission>-<seed>/)")
+    p.add_argument("--duration", metavar="S", type=float, default=None,
+                   help="stop after S simulated seconds (default: the mission's time limit)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--no-mcap", action="store_true",
+                   help="skip the MCAP log run.mcap (Foxglove; `missionkit replay` reads it; "
+                   "an older one in the folder is removed)")
+    p.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
+    p.set_defaults(func=cmd_sim)
+
+
+class _Progress:
+    """A progress bar on a terminal, plain lines otherwise."""
+
+    def __init__(self, stream: TextIO, quiet: bool) -> None:
+        self.stream = stream
+        self.tty = stream.isatty()
+        self.quiet = quiet
+        self._drawn = False
+
+    def bar(self, t_s: float, total_s: float) -> None:
+        if self.quiet:
+            return
+        if self.tty:
+            frac = min(1.0, t_s / total_s) if total_s > 0 else 1.0
+            filled = round(30 * frac)
+            self.stream.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] t={t_s:7.1f} s")
+            self.stream.flush()
+            self._drawn = True
+        elif t_s > 0.0:
+            self.stream.write(f"t={t_s:.1f} s\n")
+
+    def line(self, text: str) -> None:
+        if self.quiet:
+            return
+        if self._drawn:
+            self.stream.write("\r" + " " * 50 + "\r")
+            self._drawn = False
+        self.stream.write(text + "\n")
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self._drawn:
+            self.stream.write("\n")
+            self._drawn = False
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    """Handler of ``missionkit sim``; returns the exit code (0 ran, 1 could not run)."""
+    from missionkit.logs.recorder import McapLogError, McapRecorder
+    from missionkit.simrun.folder import MCAP_FILE, write_run_folder
+    from missionkit.simrun.run import SimRun, Transition, run_simulation
+    from missionkit.simrun.setup import SimRunError
+
+    out = sys.stdout
+    progress = _Progress(out, args.quiet)
+    world = args.world or default_world()
+
+    def on_transition(tr: Transition) -> None:
+        progress.line(f"t={tr.t_s:.1f} s  {tr.source} -> {tr.dest}  ({tr.label})")
+
+    def folder_of(run: SimRun) -> Path:
+        return Path(args.out) if args.out else Path("runs") / f"{run.mission}-{args.seed}"
+
+    recorder = None
+    if not args.no_mcap:
+        recorder = McapRecorder(lambda run: folder_of(run) / MCAP_FILE)
+    try:
+        run = run_simulation(
+            args.mission,
+            world=world,
+            vessel=args.vessel,
+            seed=args.seed,
+            duration_s=args.duration,
+            on_transition=on_transition,
+            on_progress=progress.bar,
+            progress_every_s=5.0 if progress.tty else 30.0,
+            recorder=recorder,
+        )
+    except (SimRunError, OSError) as exc:
+        progress.done()
+        print(f"missionkit sim: {exc}", file=sys.stderr)
+        if recorder is not None and recorder.is_open:
+            recorder.close()  # what was recorded up to the failure
+            print(f"missionkit sim: the log up to the failure is in {recorder.path}",
+                  file=sys.stderr)
+        return 1
+    except McapLogError as exc:
+        progress.done()
+        print(f"missionkit sim: {exc} (--no-mcap runs without it)", file=sys.stderr)
+        return 1
+    progress.done()
+    folder = folder_of(run)
+    if recorder is None:
+        (folder / MCAP_FILE).unlink(missing_ok=True)  # a log of an earlier run would mislead
+    try:
+        write_run_folder(run, folder, plots=not args.no_plots)
+    except OSError as exc:
+        print(f"missionkit sim: cannot write the run folder {folder}: {exc}", file=sys.stderr)
+        return 1
+    s = run.summary()
+    outcome = "completed" if run.completed else f"not completed (final state {run.final_state})"
+    if run.halted_reason:
+        outcome += f", halted: {run.halted_reason}"
+
+    def fmt(v: object) -> str:
+        return "n/a" if v is None else f"{v:.3f} m"
+
+    print(
+        f"{run.mission}: {outcome} in {run.duration_s:.1f} s simulated "
+        f"({s['realtime_factor']:.0f}x real time); mean cross-track "
+        f"{fmt(s['mean_cross_track_m'])}, straight P95 {fmt(s['straight_p95_m'])}, "
+        f"corner overshoot {fmt(s['corner_overshoot_m'])}",
+        file=out,
+    )
+    print(f"run folder: {folder}", file=out)
+    return 0

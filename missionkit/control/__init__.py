@@ -1,0 +1,1 @@
+"""The control step: one tick of navigation, tracks, engine, safety, guidance, command."""

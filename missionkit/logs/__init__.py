@@ -1,0 +1,51 @@
+"""Run logs: MCAP writing (simulated and onboard runs), reading, and replay.
+
+:class:`McapRecorder` writes a simulated run tick by tick, :class:`OnboardMcapSink` an
+onboard one; :func:`read_run` reads either back; :func:`replay_run` re-runs the
+mission logic on a recorded run through the same control step and names the first
+tick whose decisions differ.
+
+Names are imported on first use.
+"""
+
+from __future__ import annotations
+
+from missionkit._lazy import lazy_getattr
+
+_LAZY = {
+    "ATTACHMENT_MISSION": "recorder",
+    "ATTACHMENT_VESSEL": "recorder",
+    "ATTACHMENT_WORLD": "recorder",
+    "CHANNELS": "recorder",
+    "Difference": "replay",
+    "FORMAT_VERSION": "recorder",
+    "JSON_SCHEMAS": "recorder",
+    "LoggedMessage": "read",
+    "MCAP_FILE": "replay",
+    "McapLogError": "recorder",
+    "McapReadError": "read",
+    "McapRecorder": "recorder",
+    "NAV_PROTO": "recorder",
+    "ONBOARD_CHANNELS": "onboard",
+    "ONBOARD_JSON_SCHEMAS": "onboard",
+    "OnboardMcapSink": "onboard",
+    "RecordedTick": "read",
+    "ReplayError": "replay",
+    "ReplayResult": "replay",
+    "RunLogFile": "read",
+    "SCENE_PERIOD_S": "recorder",
+    "TRUTH_PROTO": "recorder",
+    "apply_overrides": "replay",
+    "encode_nav": "recorder",
+    "encode_output": "recorder",
+    "encode_request": "recorder",
+    "encode_tracks": "recorder",
+    "parse_overrides": "replay",
+    "read_run": "read",
+    "replay_run": "replay",
+    "time_ns": "recorder",
+}
+
+__all__ = sorted(_LAZY)
+
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())

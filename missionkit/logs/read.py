@@ -1,0 +1,251 @@
+"""Reading a run's MCAP log back: messages per channel, metadata, attachments, ticks.
+
+    log = read_run("runs/task3_rescue-0/run.mcap")
+    log.counts()["/nav"]              # messages on a channel
+    log.messages["/state"][0].data    # a JSON message, decoded
+    for tick in log.ticks():          # what the engine got and decided, tick by tick
+        tick.nav, tick.tracks, tick.state, tick.command
+
+JSON channels come back decoded (dicts), protobuf channels as raw bytes unless
+``decode_protobuf=True`` (then as protobuf message objects, through
+``mcap-protobuf-support``), except ``/nav`` and ``/truth`` whose flat layout this
+module decodes itself. A missing, empty, truncated or non-MCAP file raises
+:class:`McapReadError` with the file and what is wrong, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from missionkit.guidance.state import NavState
+from missionkit.logs.recorder import NAV_PROTO, TRUTH_PROTO
+from missionkit.perception.types import TrackedObject
+
+__all__ = ["LoggedMessage", "McapReadError", "RecordedTick", "RunLogFile", "read_run"]
+
+_MAGIC = b"\x89MCAP0\r\n"
+
+
+class McapReadError(Exception):
+    """The file is not a readable MCAP run log (named, with the reason)."""
+
+
+@dataclass(frozen=True, slots=True)
+class LoggedMessage:
+    """One message of the log.
+
+    Attributes:
+        log_time_ns: Log time (simulated or run time), nanoseconds.
+        schema: Schema name (``foxglove.LocationFix``, ``missionkit.Command``...).
+        encoding: Message encoding (``json`` or ``protobuf``).
+        data: Decoded JSON (dict), a decoded flat record (dict), a protobuf message,
+            or the raw bytes.
+    """
+
+    log_time_ns: int
+    schema: str
+    encoding: str
+    data: Any
+
+
+@dataclass(frozen=True, slots=True)
+class RecordedTick:
+    """One control tick as recorded.
+
+    Attributes:
+        index: Tick index (0 at the start).
+        t_s: Run clock of the tick.
+        nav: The INS solution the engine got (None: no solution yet).
+        tracks: The tracks the engine got.
+        state: Active state after the tick.
+        command: The ``/command`` message (mode, command, request, ...).
+    """
+
+    index: int
+    t_s: float
+    nav: NavState | None
+    tracks: tuple[TrackedObject, ...]
+    state: str
+    command: dict[str, Any]
+
+
+@dataclass
+class RunLogFile:
+    """What :func:`read_run` read.
+
+    Attributes:
+        path: The file.
+        messages: Messages per topic, in log-time order.
+        schemas: Schema name per topic (also for channels without messages).
+        metadata: MCAP metadata records by name.
+        attachments: Attachment data by name (``mission.yaml``...).
+    """
+
+    path: Path
+    messages: dict[str, list[LoggedMessage]] = field(default_factory=dict)
+    schemas: dict[str, str] = field(default_factory=dict)
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: dict[str, bytes] = field(default_factory=dict)
+
+    def counts(self) -> dict[str, int]:
+        """Number of messages per topic (0 for a channel without messages)."""
+        return {topic: len(self.messages.get(topic, ())) for topic in self.schemas}
+
+    def run_info(self) -> dict[str, Any]:
+        """The ``/run`` description (mission, world, seed, files, objects...)."""
+        msgs = self.messages.get("/run")
+        if not msgs or not isinstance(msgs[0].data, dict):
+            raise McapReadError(f"{self.path}: no /run message: not a missionkit run log")
+        return dict(msgs[0].data)
+
+    def ticks(self) -> Iterator[RecordedTick]:
+        """The tick stream of a simulated run (joined on the tick index).
+
+        Raises:
+            McapReadError: The log has no ``/state`` or ``/command`` channel, or a tick
+                misses one of them.
+        """
+        for topic in ("/state", "/command", "/tracks"):
+            if topic not in self.schemas:
+                raise McapReadError(f"{self.path}: no {topic} channel: not a simulated run log")
+        navs = {int(m.data["tick"]): m.data for m in self.messages.get("/nav", ())}
+        tracks = {int(m.data["tick"]): m.data for m in self.messages["/tracks"]}
+        commands = {int(m.data["tick"]): m.data for m in self.messages["/command"]}
+        for m in self.messages["/state"]:
+            k = int(m.data["tick"])
+            if k not in commands or k not in tracks:
+                raise McapReadError(f"{self.path}: tick {k} has no /command or /tracks message "
+                                    "(the log is incomplete)")
+            nav = navs.get(k)
+            yield RecordedTick(
+                k, float(m.data["t_s"]),
+                None if nav is None else NavState(**{n: v for n, v in nav.items()
+                                                      if n != "tick"}),
+                tuple(_track(d) for d in tracks[k]["tracks"]),
+                str(m.data["state"]), commands[k])
+
+
+def _track(d: dict[str, Any]) -> TrackedObject:
+    def num(v: Any) -> float:
+        return float("nan") if v is None else float(v)
+
+    return TrackedObject(int(d["id"]), d["colour"], num(d["x_m"]), num(d["y_m"]),
+                         num(d["sigma_m"]), num(d["last_detection_t_s"]), bool(d["confirmed"]),
+                         num(d["size_m"]))
+
+
+_FLAT = {p.name: p for p in (NAV_PROTO, TRUTH_PROTO)}
+
+
+def _flat(name: str, data: bytes, where: str) -> dict[str, Any]:
+    record = _FLAT[name]
+    try:
+        values = record.struct.unpack(data)
+    except Exception:
+        raise McapReadError(f"{where}: a {name} message of {len(data)} bytes is not the "
+                            f"layout this missionkit writes") from None
+    out: dict[str, Any] = {"tick": values[1]}
+    for i, name_ in enumerate(record.fields):
+        out[name_] = values[3 + 2 * i]
+    return out
+
+
+def read_run(path: str | Path, *, decode_protobuf: bool = False,
+             topics: Iterable[str] | None = None) -> RunLogFile:
+    """Read a run log.
+
+    Args:
+        path: The ``.mcap`` file.
+        decode_protobuf: Decode Foxglove's protobuf messages (else raw bytes).
+        topics: Read only these topics' messages (all if None; ``schemas``, metadata
+            and attachments are always read whole).
+
+    Raises:
+        McapReadError: Missing, empty, truncated or not an MCAP file, or a message that
+            does not decode.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise McapReadError(f"{p}: no such file")
+    if p.is_dir():
+        raise McapReadError(f"{p}: is a folder, not an MCAP file")
+    try:
+        size = p.stat().st_size
+        with p.open("rb") as fh:
+            head = fh.read(8)
+            fh.seek(max(0, size - 8))
+            tail = fh.read(8)
+    except OSError as exc:
+        raise McapReadError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    if size == 0:
+        raise McapReadError(f"{p}: empty file")
+    if head != _MAGIC:
+        raise McapReadError(f"{p}: not an MCAP file (it does not start with the MCAP magic)")
+    if tail != _MAGIC:
+        raise McapReadError(f"{p}: truncated MCAP file ({size} bytes, no footer: the writer "
+                            "did not finish)")
+    try:
+        return _read(p, decode_protobuf, None if topics is None else list(topics))
+    except McapReadError:
+        raise
+    except Exception as exc:
+        raise McapReadError(f"{p}: unreadable MCAP file: {type(exc).__name__}: {exc}") from None
+
+
+def _read(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFile:
+    from mcap.reader import make_reader
+
+    out = RunLogFile(p)
+    decoder: Any = None
+    if decode_protobuf:
+        from mcap_protobuf.decoder import DecoderFactory
+
+        decoder = DecoderFactory()
+    decoders: dict[int, Any] = {}
+    with p.open("rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        if summary is not None:
+            for ch in summary.channels.values():
+                schema = summary.schemas.get(ch.schema_id)
+                out.schemas[ch.topic] = schema.name if schema is not None else ""
+        for rec in reader.iter_metadata():
+            out.metadata[rec.name] = dict(rec.metadata)
+        for att in reader.iter_attachments():
+            out.attachments[att.name] = bytes(att.data)
+        # in file order (log-time ordering across chunks is slow in the pure-Python
+        # reader); each topic is sorted by log time below
+        for schema, channel, message in reader.iter_messages(topics=topics,
+                                                             log_time_order=False):
+            name = schema.name if schema is not None else ""
+            out.schemas.setdefault(channel.topic, name)
+            enc = channel.message_encoding
+            where = f"{p}: {channel.topic} at {message.log_time} ns"
+            data: Any
+            if enc == "json":
+                try:
+                    data = json.loads(message.data)
+                except ValueError as exc:
+                    raise McapReadError(f"{where}: bad JSON: {exc}") from None
+            elif name in _FLAT:
+                data = _flat(name, message.data, where)
+            elif decoder is not None and enc == "protobuf" and schema is not None:
+                fn = decoders.get(schema.id)
+                if fn is None:
+                    fn = decoders[schema.id] = decoder.decoder_for(enc, schema)
+                data = fn(message.data)
+            else:
+                data = bytes(message.data)
+            out.messages.setdefault(channel.topic, []).append(
+                LoggedMessage(message.log_time, name, enc, data))
+    for msgs in out.messages.values():
+        msgs.sort(key=_log_time)
+    return out
+
+
+def _log_time(m: LoggedMessage) -> int:
+    return m.log_time_ns

@@ -1,0 +1,539 @@
+"""`missionkit run`: a mission on the boat, as the paper's high-level computer ran it.
+
+Concurrent activities (paper section 2.2.2), each handing its newest value over a
+one-slot mailbox, never a growing queue:
+
+- navigation: the INS client's thread parses NMEA from the serial server and
+  wakes the control step on each fresh fix (so a sentence becomes a /Ctrl frame
+  at once);
+- ground station: the MAVLink link's thread answers the operator and queues
+  commands (arm, start, pause, resume, abort, return) for the control step;
+- control: the engine tick, guidance and the command to the low-level
+  controller over MQTT; a watchdog runs it at the control period when fixes stop.
+
+Failsafes: navigation older than ``nav_timeout_s`` -> zero thrust and a
+STATUSTEXT until it is fresh again; broker lost -> the link reconnects and
+commands resume only with fresh navigation; ground station lost -> the
+configured action; low battery -> the configured action; the operator takes
+over with the remote control -> no command is sent and the runtime says so;
+any exception -> zero thrust, logged, reported; shutdown sends a stop first.
+Thrusters stay at zero while the boat is disarmed.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from missionkit.engine.engine import Engine, TickResult
+from missionkit.engine.registry import Registry
+from missionkit.guidance.autopilot import Autopilot, AutopilotOutput
+from missionkit.guidance.config import AutopilotConfig
+from missionkit.guidance.frame import LocalFrame
+from missionkit.guidance.mixing import CtrlCommand, DiffCommand
+from missionkit.guidance.requests import ApproachPoint, GuidanceRequest, HoldPosition, Stop
+from missionkit.guidance.state import NavState
+from missionkit.links.ins_nav import fix_to_nav_state
+from missionkit.links.ins_tcp import InsTcpClient
+from missionkit.links.liveview import LiveView
+from missionkit.links.mavlink_gcs import MavlinkGcsLink
+from missionkit.links.mavlink_types import GcsCommand, MavlinkGcsConfig, ParamSpec, VehicleStatus
+from missionkit.links.mqtt_link import MqttLink
+from missionkit.mission.model import Mission
+from missionkit.onboard.config import OnboardConfig
+
+_LOG = logging.getLogger("missionkit.run")
+_ZERO_CTRL = CtrlCommand(0.0, 0.0)
+_ZERO_DIFF = DiffCommand(0.0, 0.0)
+
+#: The live-tunable parameters the ground station sees (the set never changes).
+PARAMS: dict[str, tuple[str, float, float, str]] = {
+    "LOS_LOOKAHEAD": ("lookahead_m", 0.5, 50.0, "LOS lookahead Delta, m"),
+    "PID_KP": ("kp", 0.0, 10.0, "heading PID proportional gain, per rad"),
+    "PID_KI": ("ki", 0.0, 5.0, "heading PID integral gain"),
+    "PID_KD": ("kd", 0.0, 10.0, "heading PID derivative gain"),
+    "CRUISE_SPEED": ("cruise_mps", 0.0, 5.0, "cruise speed, m/s"),
+    "WP_RADIUS": ("victory_radius_m", 0.5, 50.0, "victory radius, m"),
+}
+
+
+class RunLog:
+    """Every input and output of a run with its time, one JSON object a line.
+
+    With ``mcap`` (the default) every record also goes to ``run.mcap`` beside
+    ``log.jsonl`` (:mod:`missionkit.logs.onboard`), with the INS solutions
+    (:meth:`nav`) and the raw link traffic (:meth:`traffic`) the JSONL log leaves out;
+    without foxglove-sdk the run goes on with the JSONL log alone (a warning says so).
+    """
+
+    def __init__(self, folder: Path, mcap: bool = True) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        self.folder = folder
+        self._fh = (folder / "log.jsonl").open("a", encoding="utf-8", buffering=1 << 16)
+        self._lock = threading.Lock()
+        self.mcap: Any = None
+        if mcap:
+            from missionkit.logs.onboard import OnboardMcapSink
+            from missionkit.logs.recorder import McapLogError
+
+            try:
+                self.mcap = OnboardMcapSink(folder / "run.mcap")
+            except McapLogError as exc:
+                _LOG.warning("no MCAP log: %s", exc)
+
+    def start(self, frame: LocalFrame | None, **description: Any) -> None:
+        """The mission's frame (for the MCAP fixes) and what runs (mission, vessel)."""
+        if self.mcap is not None:
+            self.mcap.start(frame, description)
+
+    def write(self, t_s: float, kind: str, **data: Any) -> None:
+        line = json.dumps({"t_s": round(t_s, 4), "kind": kind, **data}, default=str)
+        with self._lock:
+            self._fh.write(line + "\n")
+        if self.mcap is not None:
+            self.mcap.record(t_s, kind, data)
+
+    def nav(self, t_s: float, nav: NavState) -> None:
+        """An INS solution (MCAP only: the JSONL log has the raw NMEA it came from)."""
+        if self.mcap is not None:
+            self.mcap.nav(t_s, nav)
+
+    def traffic(self, t_s: float, link: str, direction: str, name: str, payload: bytes,
+                fields: dict[str, Any] | None = None) -> None:
+        """Raw bytes a link sent or received (MCAP only)."""
+        if self.mcap is not None:
+            self.mcap.traffic(t_s, link, direction, name, payload, fields)
+
+    def flush(self) -> None:
+        with self._lock:
+            self._fh.flush()
+
+    def close(self) -> None:
+        with self._lock:
+            self._fh.close()
+        if self.mcap is not None:
+            self.mcap.close()
+
+
+class OnboardRuntime:
+    """Runs one mission against the real (or emulated) boat; see the module docstring.
+
+    Args:
+        mission: A validated mission.
+        config: The vessel file's `onboard` section.
+        registry: Installed plugins.
+        clock: Wall clock in seconds (injected for tests).
+        log: Where inputs and outputs go (None: not logged).
+    """
+
+    def __init__(
+        self,
+        mission: Mission,
+        config: OnboardConfig,
+        registry: Registry,
+        clock: Callable[[], float] = time.monotonic,
+        log: RunLog | None = None,
+        vessel_path: Path | None = None,
+    ) -> None:
+        self.config = config
+        self.clock = clock
+        self.log = log
+        self.engine = Engine(mission, registry)
+        self.frame = LocalFrame(mission.origin.lat, mission.origin.lon, mission.origin.alt)
+        g = mission.guidance
+        from_mission = {
+            "lookahead_m": g.lookahead,
+            "kp": g.kp,
+            "ki": g.ki,
+            "kd": g.kd,
+            "cruise_mps": g.speed,
+            "victory_radius_m": g.victory_radius,
+        }
+        self.tuning: dict[str, float] = {
+            k: (v if v is not None else from_mission[k])
+            for k, v in config.tuning.model_dump().items()
+        }
+        self.autopilot = self._autopilot()
+        self._apply_guidance_defaults()
+        self.armed = not config.require_arming
+        self.t0 = clock()
+        self._nav: NavState | None = None
+        self._nav_rx_s = -math.inf
+        self._fix = None
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._commands: deque[GcsCommand] = deque(maxlen=32)
+        self._lock = threading.Lock()
+        self._last_t: float | None = None
+        self._failsafe = ""
+        self._override: GuidanceRequest | None = None
+        self._home: tuple[float, float] | None = None
+        self._operator = False
+        self._reached_sent: set[int] = set()
+        self.commands_sent = 0
+        if log is not None:
+            log.start(self.frame, mission=mission.name)
+        self.ins = InsTcpClient(config.ins, clock, on_fix=self._on_fix, on_bytes=self._on_raw)
+        self.mqtt = MqttLink(config.mqtt, clock, on_mode_change=self._on_mode,
+                             on_traffic=self._traffic("mqtt"))
+        self.gcs = MavlinkGcsLink(
+            self._gcs_config(mission),
+            clock,
+            on_command=self._on_command,
+            on_param_change=self._on_param,
+            on_mission=self._on_mission,
+            on_gcs_link=self._on_gcs_link,
+            on_traffic=self._traffic("mavlink"),
+        )
+        self._thread: threading.Thread | None = None
+        self.perception = self._perception(vessel_path)
+        self.liveview = (
+            LiveView.from_config(config.liveview, self.frame) if config.liveview.enabled else None
+        )
+
+    # -- set-up ------------------------------------------------------------------------
+
+    def _autopilot(self) -> Autopilot:
+        g = self.engine.mission.guidance
+        t = self.tuning
+        return Autopilot(
+            AutopilotConfig(
+                lookahead_m=t["lookahead_m"],
+                kp=t["kp"],
+                ki=t["ki"],
+                kd=t["kd"],
+                los_law=g.law,
+                feedback=g.feedback,
+                output="diff" if self.config.output == "diff" else "ctrl",
+            )
+        )
+
+    def _apply_guidance_defaults(self) -> None:
+        ctx = self.engine.ctx
+        ctx.guidance = ctx.guidance.model_copy(
+            update={
+                "speed": self.tuning["cruise_mps"],
+                "victory_radius": self.tuning["victory_radius_m"],
+            }
+        )
+
+    def _gcs_config(self, mission: Mission) -> MavlinkGcsConfig:
+        g = self.config.gcs
+        params = {
+            name: ParamSpec(self.tuning[key], "float", lo, hi, doc)
+            for name, (key, lo, hi, doc) in PARAMS.items()
+        }
+        key = bytes.fromhex(g.signing_key_hex) if g.signing_key_hex else None
+        return MavlinkGcsConfig(
+            endpoint=g.endpoint,
+            system_id=g.system_id,
+            params=params,
+            state_names=tuple(mission.states),
+            gcs_timeout_s=g.timeout_s,
+            signing_key=key,
+        )
+
+    def _perception(self, vessel_path: Path | None) -> Any:
+        s = self.config.sensors
+        if s.camera_url is None and s.lidar_port is None and s.radar_port is None:
+            return None
+        from missionkit.onboard.perception import PerceptionService
+
+        camera = lidar = radar = None
+        if s.camera_url is not None:
+            from missionkit.links.rtsp_camera import RtspCamera
+
+            camera = RtspCamera(s.camera_url, self.clock)
+        if s.lidar_port is not None:
+            from missionkit.links.lidar_udp import LidarUdpReader
+
+            lidar = LidarUdpReader(s.lidar_host, s.lidar_port, self.clock, s.lidar_driver)
+        if s.radar_port is not None:
+            from missionkit.links.radar_tcp import RadarTcpClient
+
+            radar = RadarTcpClient(s.radar_host or self.config.ins.host, s.radar_port, self.clock)
+        return PerceptionService(
+            vessel_path or Path("vessel.yaml"), camera, lidar, radar, lambda: self._nav, self.clock
+        )
+
+    def start(self) -> None:
+        """Start the links and the control thread."""
+        if self.liveview is not None:
+            self.liveview.start()
+        self.mqtt.start()
+        self.gcs.start()
+        self.ins.start()
+        if self.perception is not None:
+            self.perception.start()
+        self._thread = threading.Thread(target=self._control_loop, name="control", daemon=True)
+        self._thread.start()
+        self._say("missionkit run: waiting for the start command", "info")
+
+    def stop(self) -> None:
+        """Stop: a zero-thrust command first, then the threads and links."""
+        self._stop.set()
+        self._wake.set()
+        self._send(self._zero())
+        if self._thread is not None:
+            self._thread.join(2.0)
+        self.ins.stop()
+        if self.perception is not None:
+            self.perception.stop()
+        self.gcs.stop()
+        self.mqtt.stop(send_stop=True)
+        if self.liveview is not None:
+            self.liveview.stop()
+        if self.log is not None:
+            self.log.close()
+
+    # -- callbacks from the links' threads ---------------------------------------------
+
+    def _on_fix(self, fix: Any) -> None:
+        nav = fix_to_nav_state(fix, self.frame)
+        if nav is None:
+            return
+        with self._lock:
+            self._nav, self._fix, self._nav_rx_s = nav, fix, self.clock()
+        self._wake.set()
+        if self.log is not None:
+            self.log.nav(self._nav_rx_s - self.t0, nav)
+
+    def _traffic(self, link: str) -> Callable[[str, str, bytes], None] | None:
+        log = self.log
+        if log is None or log.mcap is None:
+            return None
+
+        def tap(direction: str, name: str, payload: bytes) -> None:
+            log.traffic(self.clock() - self.t0, link, direction, name, payload)
+
+        return tap
+
+    def _on_raw(self, t_s: float, chunk: bytes) -> None:
+        if self.log is not None:  # the raw INS stream, enough to replay the run
+            self.log.write(t_s - self.t0, "nmea_raw", data=chunk.decode("latin-1"))
+
+    def _on_command(self, cmd: GcsCommand) -> bool:
+        if cmd.name == "start" and not self.armed:
+            self._say("start refused: the boat is not armed", "warning")
+            return False
+        self._commands.append(cmd)
+        self._wake.set()
+        return True
+
+    def _on_param(self, name: str, value: float) -> None:
+        key = PARAMS[name][0]
+        with self._lock:
+            self.tuning[key] = value
+            self.autopilot = self._autopilot()
+            self._apply_guidance_defaults()
+        self._record("param", name=name, value=value)
+
+    def _on_mission(self, points: list[tuple[float, float]]) -> None:
+        from missionkit.onboard.uploaded import mission_with_waypoints
+
+        local = [self.frame.to_local(lat, lon) for lat, lon in points]
+        new = mission_with_waypoints(self.engine.mission, local)
+        answer = self.engine.request_swap(new)
+        self._say(f"mission upload of {len(points)} waypoints: {answer.message}", "info")
+
+    def _on_gcs_link(self, up: bool) -> None:
+        self._record("gcs_link", up=up)
+        if up:
+            return
+        action = self.config.failsafe.gcs_lost
+        self._say(f"ground station lost: {action}", "warning")
+        self._failsafe_action(action)
+
+    def _on_mode(self, mode: Any) -> None:
+        self._operator = bool(self.mqtt.operator_has_control)
+        self._say(
+            "operator has control (remote mode): missionkit stops commanding"
+            if self._operator
+            else "autonomous mode: missionkit commands again",
+            "warning",
+        )
+
+    # -- the control step --------------------------------------------------------------
+
+    def _control_loop(self) -> None:
+        period = self.config.failsafe.control_period_s
+        while not self._stop.is_set():
+            self._wake.wait(period)
+            self._wake.clear()
+            if self._stop.is_set():
+                break
+            try:
+                self.step()
+            except Exception as exc:  # any fault: zero thrust, logged, reported
+                _LOG.exception("control step failed")
+                self._send(self._zero())
+                self._say(f"control fault: {type(exc).__name__}: {exc}", "critical")
+
+    def step(self) -> None:
+        """One control step (also callable directly by tests)."""
+        now = self.clock()
+        with self._lock:
+            nav, rx = self._nav, self._nav_rx_s
+        while self._commands:
+            self._handle(self._commands.popleft())
+        if nav is None or now - rx > self.config.failsafe.nav_timeout_s:
+            self._set_failsafe("navigation stale: thrusters at zero")
+            self._send(self._zero())
+            return
+        self._set_failsafe("")
+        if self._home is None:
+            self._home = (nav.x_m, nav.y_m)
+        t = now - self.t0
+        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        self._last_t = t
+        engine = self.engine
+        engine.world.update_nav(nav)
+        if self.perception is not None:
+            tracks = self.perception.tracks(nav)
+            engine.world.update_tracks(tracks)
+            if self.log is not None and tracks:
+                self.log.write(t, "tracks", tracks=[_track_record(k, self.t0) for k in tracks])
+        result = engine.tick(t)
+        request = self._override or result.request
+        with self._lock:
+            out = self.autopilot.step(nav, request, dt)
+        engine.feedback(out)
+        self._battery_check()
+        command = out.command if self.armed else self._zero()
+        self._send(command)
+        self._report(nav, result, out)
+        if self.liveview is not None:
+            self.liveview.publish(t, nav, engine.world, request, command, result.state, output=out)
+
+    def _handle(self, cmd: GcsCommand) -> None:
+        self._record(
+            "gcs_command", name=cmd.name, command_id=cmd.command_id, source=cmd.source_system
+        )
+        if cmd.name == "arm":
+            self.armed = True
+        elif cmd.name == "disarm":
+            self.armed = False
+        elif cmd.name == "rtl":
+            self._failsafe_action("return")
+        elif cmd.name == "resume":
+            self._override = None
+            self.engine.send("resume")
+        else:
+            self.engine.send(cmd.name)
+
+    def _failsafe_action(self, action: str) -> None:
+        nav = self._nav
+        if action == "hold" and nav is not None:
+            self._override = HoldPosition(nav.x_m, nav.y_m, 3.0)
+        elif action == "return":
+            home = (0.0, 0.0) if self.config.failsafe.return_to == "origin" else self._home
+            if home is not None:
+                self._override = ApproachPoint(home[0], home[1], self.tuning["cruise_mps"], 3.0)
+        elif action == "stop":
+            self._override = Stop()
+
+    def _battery_check(self) -> None:
+        threshold = self.config.failsafe.low_battery_v
+        volts = self.mqtt.status.battery_voltage_v
+        low = threshold is not None and volts is not None and volts < threshold
+        if low and volts is not None and not self._failsafe.startswith("low battery"):
+            self._failsafe = f"low battery {volts:.1f} V"
+            self._say(f"low battery {volts:.1f} V: {self.config.failsafe.low_battery}", "critical")
+            self._failsafe_action(self.config.failsafe.low_battery)
+
+    def _zero(self) -> CtrlCommand | DiffCommand:
+        return _ZERO_DIFF if self.config.output == "diff" else _ZERO_CTRL
+
+    def _send(self, command: CtrlCommand | DiffCommand) -> None:
+        if self._operator or not self.mqtt.connected:
+            return
+        result = self.mqtt.publish_command(command)
+        self.commands_sent += 1
+        if self.log is not None:
+            self.log.write(
+                self.clock() - self.t0,
+                "command",
+                type=type(command).__name__,
+                values=[round(v, 4) for v in _values(command)],
+                result=getattr(result, "name", str(result)),
+            )
+
+    def _set_failsafe(self, text: str) -> None:
+        if text != self._failsafe and not self._failsafe.startswith("low battery"):
+            if text:
+                self._say(text, "critical")
+            elif self._failsafe:
+                self._say(f"cleared: {self._failsafe}", "info")
+            self._failsafe = text
+
+    def _report(self, nav: NavState, result: TickResult, out: AutopilotOutput) -> None:
+        engine = self.engine
+        lat, lon = self.frame.to_geodetic(nav.x_m, nav.y_m)
+        plan = engine.world.active_plan
+        for idx in sorted(plan.reached - self._reached_sent) if plan is not None else ():
+            self.gcs.report_waypoint_reached(idx)
+            self._reached_sent.add(idx)
+        fix = self._fix
+        self.gcs.set_status(
+            VehicleStatus(
+                t_s=nav.t_s,
+                lat_deg=lat,
+                lon_deg=lon,
+                heading_rad=nav.heading_rad,
+                course_rad=nav.course_rad,
+                sog_mps=nav.sog_mps,
+                roll_rad=nav.roll_rad,
+                pitch_rad=nav.pitch_rad,
+                yaw_rate_rps=nav.yaw_rate_rps,
+                armed=self.armed,
+                state_name=result.state,
+                fault=self._failsafe,
+                waypoint_index=plan.leg_index + 1 if plan is not None else 0,
+                waypoint_count=len(plan.waypoints) if plan is not None else 0,
+                mission_active=engine.world.mission_started_t_s is not None,
+                mission_done=engine.finished,
+                xtrack_m=out.cross_track_m if out.cross_track_m is not None else 0.0,
+                wp_dist_m=engine.world.d_wp if plan is not None else 0.0,
+                battery_v=self.mqtt.status.battery_voltage_v,
+                nav_bearing_rad=out.desired_rad if out.desired_rad is not None else nav.heading_rad,
+                gps_fix_quality=getattr(fix, "fix_quality", None),
+            )
+        )
+        if result.fired:
+            self._record("transition", state=result.state, trigger=result.fired)
+
+    def _say(self, text: str, severity: str) -> None:
+        _LOG.info(text)
+        self._record("text", text=text, severity=severity)
+        try:
+            self.gcs.send_text(text, severity)  # type: ignore[arg-type]
+        except Exception:  # the link may be down; the log has it
+            _LOG.debug("statustext not sent", exc_info=True)
+
+    def _record(self, kind: str, **data: Any) -> None:
+        if self.log is not None:
+            self.log.write(self.clock() - self.t0, kind, **data)
+
+
+def _values(command: CtrlCommand | DiffCommand) -> tuple[float, float]:
+    if isinstance(command, DiffCommand):
+        return (command.left, command.right)
+    return (command.speed, command.turn)
+
+
+def _track_record(track: Any, t0: float) -> dict[str, Any]:
+    return {
+        "id": track.id,
+        "colour": track.colour,
+        "x_m": round(track.x_m, 3),
+        "y_m": round(track.y_m, 3),
+        "sigma_m": round(track.sigma_m, 3),
+        "last_detection_t_s": round(track.last_detection_t_s - t0, 3),
+    }

@@ -1,0 +1,69 @@
+"""The run folder of a simulated run: time series, summary and plots.
+
+    runs/task1_path-0/
+        timeseries.csv   one row per control tick, unit-suffixed columns (simlog.COLUMNS)
+        summary.json     scores, outcome, seed, world, vessel, real-time factor
+        scene.json       what the scorers and the report need besides the time series:
+                         the balls, the planned paths, the hull, the files run
+        trajectory.png, cross_track.png, thrusters.png, states.png
+        run.mcap         the MCAP log (Foxglove; ``missionkit replay``), written during
+                         the run by ``missionkit sim`` (docs/logs.md)
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from missionkit.simrun.run import SimRun
+
+__all__ = ["CSV_FILE", "MCAP_FILE", "SCENE_FILE", "SUMMARY_FILE", "scene", "write_run_folder"]
+
+CSV_FILE = "timeseries.csv"
+SUMMARY_FILE = "summary.json"
+SCENE_FILE = "scene.json"
+#: The MCAP log, written during the run by :class:`~missionkit.logs.recorder.McapRecorder`.
+MCAP_FILE = "run.mcap"
+
+
+def scene(run: SimRun) -> dict[str, Any]:
+    """The ``scene.json`` content: balls, planned paths, hull and files of a run."""
+    return {
+        "mission": run.mission,
+        "world": run.world,
+        "vessel": run.vessel,
+        "seed": run.seed,
+        "files": dict(run.files),
+        "perception": run.perception,
+        "hull": {"length_m": run.hull_length_m, "beam_m": run.hull_beam_m},
+        "objects": [o.model_dump() for o in run.objects],
+        "paths": [
+            {"waypoints_m": [list(p) for p in wps], "victory_radius_m": r}
+            for wps, r in zip(run.paths, run.victory_radii_m, strict=True)
+        ],
+    }
+
+
+def write_run_folder(run: SimRun, out_dir: str | Path, plots: bool = True) -> list[Path]:
+    """Write the CSV, the summary and (unless ``plots`` is False) the PNGs.
+
+    Returns:
+        The files written.
+
+    Raises:
+        OSError: The folder cannot be created or written.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / CSV_FILE, out / SUMMARY_FILE, out / SCENE_FILE]
+    run.log.write_csv(written[0])
+    summary = run.summary()
+    written[1].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    written[2].write_text(json.dumps(scene(run), indent=2) + "\n", encoding="utf-8")
+    if plots:
+        from missionkit.reports.figures import write_plots
+
+        written.extend(write_plots(run, out))
+    return written

@@ -1,0 +1,445 @@
+"""Closed-loop simulated missions: engine + guidance + simulator on one simulated clock.
+
+    from missionkit.simrun.run import run_simulation
+
+    run = run_simulation("missions/task1_path.yaml", world="worlds/calm.yaml", seed=0)
+    assert run.completed and run.scores.mean_cross_track_m < 0.3
+
+Control runs at 10 Hz and physics at 20 Hz (the simulator's RK4 step). Each tick:
+``nav = sim.nav()``; the world model gets it and the tracks of the world's perception
+model (:mod:`missionkit.sim.perception.models`: perfect tracks within 25 m by default,
+track-level noise, or the synthetic sensors through the real pipelines) for the run's
+balls (:func:`missionkit.sim.layout.resolve_objects`); ``engine.tick(t)``;
+``autopilot.step``; ``engine.feedback``; the command goes to the simulated low-level
+controller (``/Ctrl`` or ``/Diff``) and the simulator advances 0.1 s. The mission's
+``start`` event is sent at t = 0. The run stops when the mission reaches a final state
+(or halts), at its time limit, or after ``duration_s``. Only the real-time factor reads
+the wall clock.
+
+A ``recorder`` (:class:`RunRecorder`, e.g. the MCAP writer) sees every tick's inputs
+and decisions as a :class:`TickRecord`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from missionkit.engine.engine import Engine
+from missionkit.engine.registry import Registry
+from missionkit.engine.tree import EngineError
+from missionkit.engine.world import TrackedObject
+from missionkit.guidance.autopilot import Autopilot, AutopilotOutput
+from missionkit.guidance.errors import GuidanceError
+from missionkit.guidance.mixing import CtrlCommand
+from missionkit.guidance.requests import FollowLegs
+from missionkit.guidance.state import NavState
+from missionkit.mission.model import Mission
+from missionkit.sim.layout import resolve_objects
+from missionkit.sim.lowlevel import ctrl_to_thrusters
+from missionkit.sim.params import VesselParams
+from missionkit.sim.perception.models import SimPerception, SimPerceptionError, make_perception
+from missionkit.sim.simulator import SimulationError, Simulator
+from missionkit.sim.vessel import VesselState
+from missionkit.sim.world import World, WorldError, WorldObject
+from missionkit.simrun.metrics import TrackScores, score_track, true_cross_track
+from missionkit.simrun.setup import (
+    SimRunError,
+    autopilot_for_vessel,
+    load_mission,
+    load_vessel_file,
+    load_world_file,
+)
+from missionkit.simrun.timeseries import INDEX, SimLog
+
+__all__ = [
+    "CONTROL_DT_S",
+    "DETECTION_RANGE_M",
+    "RunRecorder",
+    "SimRun",
+    "TickRecord",
+    "Transition",
+    "run_simulation",
+]
+
+CONTROL_DT_S = 0.1
+#: World objects closer than this to the true position are reported as perfect tracks.
+DETECTION_RANGE_M = 25.0
+#: A run without a mission time limit or --duration stops after this much time.
+DEFAULT_MAX_DURATION_S = 3600.0
+_NAN = math.nan
+_PATH_MODES = ("follow", "corner_turn")
+
+
+@dataclass(frozen=True, slots=True)
+class Transition:
+    """One state change of the run.
+
+    Attributes:
+        t_s: Simulated time.
+        source: State left.
+        dest: State entered.
+        label: Trigger (``y_e < 3 m``) or event name (``start``).
+    """
+
+    t_s: float
+    source: str
+    dest: str
+    label: str
+
+
+@dataclass(frozen=True, slots=True)
+class TickRecord:
+    """One control tick as a recorder sees it (inputs first, then decisions).
+
+    Attributes:
+        t_s: Simulated time.
+        nav: The INS solution the engine got (None before the first one).
+        tracks: The tracks the engine's world model got.
+        truth: True vessel state.
+        state: Active state after the tick.
+        request: Guidance request of the state's tree (None without a solution).
+        output: The autopilot's output, whose ``command`` went to the thrusters.
+        transitions: State changes made in this tick.
+        frames: Sensor outputs of the tick (``camera`` image, ``lidar`` points), if any.
+    """
+
+    t_s: float
+    nav: NavState | None
+    tracks: Sequence[TrackedObject]
+    truth: VesselState
+    state: str
+    request: object
+    output: AutopilotOutput | None
+    transitions: tuple[Transition, ...]
+    frames: Mapping[str, Any]
+
+
+class RunRecorder:
+    """Base of run recorders: override what you need (each default does nothing)."""
+
+    def begin(self, run: SimRun, mission: Mission) -> None:
+        """Called once before the first tick (``run`` holds the names and the balls)."""
+
+    def tick(self, record: TickRecord) -> None:
+        """Called after every control tick."""
+
+    def end(self, run: SimRun) -> None:
+        """Called once after the run is scored."""
+
+
+@dataclass
+class SimRun:
+    """What a simulated run did.
+
+    Attributes:
+        mission: Mission name.
+        world: World name.
+        vessel: Vessel name.
+        seed: Seed of the run.
+        log: The time series (:class:`~missionkit.simrun.timeseries.SimLog`).
+        paths: Planned paths followed (``path`` column indexes them).
+        victory_radii_m: Victory radius of each path.
+        transitions: State changes in order.
+        scores: Path-following scores on the true position.
+        duration_s: Simulated time run.
+        wall_s: Wall-clock time of the loop.
+        finished: The mission reached a final state or halted.
+        final_state: Active state at the end.
+        completed: Reached a final state without halt, abort, time or geofence limit.
+        halted_reason: Why the engine halted, if it did.
+        objects: The balls of the run (hand-placed plus the layout's for this seed).
+        perception: The world's perception mode.
+        hull_length_m: Vessel length (scorers use the hull's footprint).
+        hull_beam_m: Vessel beam.
+        files: Mission, world and vessel files the run was started from (empty for
+            objects given in memory), so it can be re-run or replayed.
+    """
+
+    mission: str
+    world: str
+    vessel: str
+    seed: int
+    log: SimLog
+    paths: list[tuple[tuple[float, float], ...]] = field(default_factory=list)
+    victory_radii_m: list[float] = field(default_factory=list)
+    transitions: list[Transition] = field(default_factory=list)
+    scores: TrackScores | None = None
+    duration_s: float = 0.0
+    wall_s: float = 0.0
+    finished: bool = False
+    final_state: str = ""
+    completed: bool = False
+    halted_reason: str = ""
+    objects: tuple[WorldObject, ...] = ()
+    perception: str = "perfect"
+    hull_length_m: float = 0.0
+    hull_beam_m: float = 0.0
+    files: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return self.duration_s / self.wall_s if self.wall_s > 0.0 else math.inf
+
+    def summary(self) -> dict[str, Any]:
+        """The run's ``summary.json`` content."""
+        s = self.scores
+        return {
+            "mission": self.mission,
+            "world": self.world,
+            "vessel": self.vessel,
+            "seed": self.seed,
+            "completed": self.completed,
+            "final_state": self.final_state,
+            "halted_reason": self.halted_reason,
+            "duration_s": round(self.duration_s, 3),
+            "mean_cross_track_m": _json_float(s.mean_cross_track_m if s else _NAN),
+            "straight_p95_m": _json_float(s.straight_p95_m if s else _NAN),
+            "max_cross_track_m": _json_float(s.max_cross_track_m if s else _NAN),
+            "corner_overshoot_m": _json_float(s.corner_overshoot_m if s else _NAN),
+            "corner_overshoots_m": [_json_float(v) for v in (s.corner_overshoots_m if s else ())],
+            "scored_samples": s.samples if s else 0,
+            "transitions": [
+                {"t_s": round(t.t_s, 3), "from": t.source, "to": t.dest, "trigger": t.label}
+                for t in self.transitions
+            ],
+            "realtime_factor": round(self.realtime_factor, 1),
+        }
+
+
+def _json_float(v: float) -> float | None:
+    return None if v != v or math.isinf(v) else round(v, 4)
+
+
+def run_simulation(
+    mission: str | Path | Mission,
+    world: str | Path | World = "worlds/calm.yaml",
+    vessel: str | Path | VesselParams = "vessels/iivc_catamaran.yaml",
+    seed: int = 0,
+    duration_s: float | None = None,
+    *,
+    registry: Registry | None = None,
+    on_transition: Callable[[Transition], None] | None = None,
+    on_progress: Callable[[float, float], None] | None = None,
+    progress_every_s: float = 10.0,
+    autopilot_overrides: Mapping[str, Any] | None = None,
+    recorder: RunRecorder | None = None,
+) -> SimRun:
+    """Run a mission closed loop in the simulator (see the module docstring).
+
+    Args:
+        mission: A mission file or a validated mission.
+        world: A world file or a loaded world.
+        vessel: A vessel file or loaded parameters.
+        seed: Seed of the sea and the INS.
+        duration_s: Longest simulated time; default the mission's time limit plus 10 s
+            (one hour without a limit).
+        registry: Plugin registry (discovered if None).
+        on_transition: Called at each state change.
+        on_progress: Called with ``(t_s, max_duration_s)`` every ``progress_every_s``.
+        progress_every_s: Simulated time between progress calls.
+        autopilot_overrides: :class:`AutopilotConfig` fields set on top of the
+            mission's guidance (for tuning experiments).
+        recorder: Sees every tick (:class:`TickRecord`), e.g. the MCAP log writer.
+
+    Returns:
+        The :class:`SimRun`.
+
+    Raises:
+        SimRunError: The mission, world or vessel cannot be loaded, a bad argument, or
+            guidance or the simulator rejected a value during the run (with the time).
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise SimRunError(f"run_simulation: seed must be an int, got {seed!r}")
+    if duration_s is not None and not (duration_s > 0.0 and math.isfinite(duration_s)):
+        raise SimRunError(f"run_simulation: duration_s must be finite and > 0, got {duration_s}")
+    registry = registry or Registry.discover()
+    m = mission if isinstance(mission, Mission) else load_mission(mission, registry)
+    w = load_world_file(world)
+    v = load_vessel_file(vessel)
+    if duration_s is None:
+        limit = m.limits.time
+        duration_s = limit + 10.0 if limit is not None else DEFAULT_MAX_DURATION_S
+    try:
+        objects = resolve_objects(w, m, seed)
+    except WorldError as exc:
+        raise SimRunError(str(exc)) from None
+    vessel_path = None if isinstance(vessel, VesselParams) else str(vessel)
+    try:
+        perception = make_perception(w, objects, v, vessel_path, seed)
+    except SimPerceptionError as exc:
+        raise SimRunError(str(exc)) from None
+    try:
+        engine = Engine(m, registry)
+    except EngineError as exc:
+        raise SimRunError(f"mission {m.name}: the engine cannot run it: {exc}") from None
+    autopilot = autopilot_for_vessel(m, v, autopilot_overrides)
+    sim = Simulator(v, w, seed)
+    n_ticks = round(duration_s / CONTROL_DT_S)
+    log = SimLog(n_ticks + 1)
+    run = SimRun(m.name, w.name, v.name, seed, log, objects=objects,
+                 perception=w.perception.mode, hull_length_m=v.length_m,
+                 hull_beam_m=v.beam_m)
+    for key, given in (("mission", mission), ("world", world), ("vessel", vessel)):
+        if isinstance(given, (str, Path)):
+            run.files[key] = str(given)
+    if recorder is not None:
+        recorder.begin(run, m)
+    try:
+        _loop(engine, autopilot, sim, perception, run, n_ticks, on_transition, on_progress,
+              progress_every_s, duration_s, recorder)
+    except (GuidanceError, SimulationError) as exc:
+        t = log.column("t_s")[-1] if log.n else 0.0
+        raise SimRunError(
+            f"mission {m.name}: the run stopped at t={t:.1f} s in state "
+            f"{engine.state}: {type(exc).__name__}: {exc}"
+        ) from None
+    _finish(run, engine)
+    if recorder is not None:
+        recorder.end(run)
+    return run
+
+
+def _loop(
+    engine: Engine,
+    autopilot: Autopilot,
+    sim: Simulator,
+    perception: SimPerception,
+    run: SimRun,
+    n_ticks: int,
+    on_transition: Callable[[Transition], None] | None,
+    on_progress: Callable[[float, float], None] | None,
+    progress_every_s: float,
+    duration_s: float,
+    recorder: RunRecorder | None,
+) -> None:
+    log = run.log
+    world = engine.world
+    vessel = sim.vessel
+    env = sim.environment
+    code = log.code
+    path_ids: dict[tuple[tuple[float, float], ...], int] = {}
+    last_request: object = None
+    path_id = -1
+    n_trace = 0
+    progress_every = max(1, round(progress_every_s / CONTROL_DT_S))
+    engine.send("start")
+    wall0 = time.perf_counter()
+    t = 0.0
+    for k in range(n_ticks + 1):
+        t = k * CONTROL_DT_S
+        nav = sim.nav()
+        if nav is not None:
+            world.update_nav(nav)
+        st = vessel.state
+        x, y, psi, u, vv, r = st.x_m, st.y_m, st.psi_rad, st.u_mps, st.v_mps, st.r_rps
+        tracks = perception.tracks(t, st, nav)
+        world.update_tracks(tracks)
+        if nav is None:
+            # No INS solution yet (its latency): hold the thrusters at zero.
+            res = None
+            out = None
+        else:
+            res = engine.tick(t)
+            out = autopilot.step(nav, res.request, CONTROL_DT_S)
+            engine.feedback(out)
+        new: tuple[Transition, ...] = ()
+        if len(engine.trace) > n_trace:
+            new = tuple(Transition(e.t_s, e.state, e.to, e.detail)
+                        for e in engine.trace[n_trace:] if e.kind in ("transition", "event"))
+            for tr in new:
+                run.transitions.append(tr)
+                if on_transition is not None:
+                    on_transition(tr)
+            n_trace = len(engine.trace)
+        if res is not None and res.request is not last_request:
+            last_request = res.request
+            if isinstance(last_request, FollowLegs):
+                wps = last_request.waypoints
+                pid = path_ids.get(wps)
+                if pid is None:
+                    pid = path_ids[wps] = len(run.paths)
+                    run.paths.append(wps)
+                    run.victory_radii_m.append(last_request.victory_radius_m)
+                path_id = pid
+            else:
+                path_id = -1
+        c, s = math.cos(psi), math.sin(psi)
+        vn, ve = u * c - vv * s, u * s + vv * c
+        cur_n, cur_e = env.current_ne
+        if out is None:
+            cmd_speed = cmd_turn = cmd_left = cmd_right = 0.0
+            mode_code = code("none")
+            leg = -1
+            cross = to_go = desired = _NAN
+            desired_speed = 0.0
+            sim.set_command(0.0, 0.0)
+        else:
+            cmd = out.command
+            if isinstance(cmd, CtrlCommand):
+                cmd_speed, cmd_turn = cmd.speed, cmd.turn
+                cmd_left, cmd_right = ctrl_to_thrusters(cmd_speed, cmd_turn)
+                sim.set_ctrl(cmd_speed, cmd_turn)
+            else:
+                cmd_speed = cmd_turn = _NAN
+                cmd_left, cmd_right = cmd.left, cmd.right
+                sim.set_command(cmd_left, cmd_right)
+            mode_code = code(out.mode)
+            leg = out.leg_index if out.leg_index is not None else -1
+            cross = out.cross_track_m if out.cross_track_m is not None else _NAN
+            to_go = out.to_go_m if out.to_go_m is not None else _NAN
+            desired = out.desired_rad if out.desired_rad is not None else _NAN
+            desired_speed = out.desired_speed_mps
+        if nav is None:
+            nav_row: tuple[float, ...] = (_NAN,) * 9
+        else:
+            nav_row = (nav.x_m, nav.y_m, nav.heading_rad, nav.course_rad, nav.sog_mps,
+                       nav.yaw_rate_rps, nav.roll_rad, nav.pitch_rad, nav.t_s)
+        log.append((
+            t, *nav_row,
+            x, y, math.remainder(psi, math.tau), math.atan2(ve, vn), math.hypot(vn, ve),
+            u, vv, r,
+            cross, _NAN, to_go, leg, path_id if leg >= 0 else -1,
+            code(engine.state), mode_code, desired, desired_speed,
+            cmd_speed, cmd_turn, cmd_left, cmd_right,
+            st.n_left_radps, st.n_right_radps, cur_n, cur_e,
+        ))  # fmt: skip
+        if recorder is not None:
+            recorder.tick(TickRecord(t, nav, tracks, st, engine.state,
+                                     res.request if res is not None else None, out, new,
+                                     perception.frames))
+        if on_progress is not None and k % progress_every == 0:
+            on_progress(t, duration_s)
+        if engine.finished and (engine.halted_reason or engine.mission.states[engine.state].final):
+            break
+        if k < n_ticks:
+            sim.advance(CONTROL_DT_S)
+    run.wall_s = time.perf_counter() - wall0
+    run.duration_s = t
+
+
+def _finish(run: SimRun, engine: Engine) -> None:
+    log = run.log
+    x, y = log.column("true_x_m"), log.column("true_y_m")
+    leg, path_id = log.column("leg"), log.column("path")
+    cross = true_cross_track(x, y, leg, path_id, run.paths)
+    log.data[: log.n, INDEX["true_cross_track_m"]] = cross
+    mode = log.column("mode")
+    codes = [log.names.index(m) for m in _PATH_MODES if m in log.names]
+    scored = (path_id >= 0) & (leg >= 0)
+    mode_ok = mode == -1.0
+    for c in codes:
+        mode_ok |= mode == c
+    run.scores = score_track(x, y, cross, leg, path_id, scored & mode_ok, run.paths)
+    run.finished = engine.finished
+    run.final_state = engine.state
+    run.halted_reason = engine.halted_reason
+    limit_events = {"time_limit", "geofence", "abort"}
+    hit_limit = any(t.label in limit_events for t in run.transitions)
+    final = engine.mission.states[engine.state].final
+    run.completed = bool(engine.finished and final and not engine.halted_reason and not hit_limit)

@@ -1,0 +1,423 @@
+"""Software in the loop: the onboard runtime against the low-level emulator.
+
+Real components only: a mosquitto broker on a free loopback port, the emulator of
+the boat's embedded computer (MQTT /Ctrl in, NMEA over TCP out, the vessel
+simulator on the wall clock), the onboard runtime as `missionkit run` builds it,
+and a pymavlink ground station over UDP. The NMEA stream passes a TCP relay the
+tests can cut or fill with garbage. Missions are short (two legs of 12-15 m).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from pymavlink import mavutil
+
+from missionkit.engine.registry import Registry
+from missionkit.links import MqttLinkConfig
+from missionkit.links.ins_tcp import InsTcpConfig
+from missionkit.lowlevel.config import make_config
+from missionkit.lowlevel.emulator import LowLevelEmulator
+from missionkit.mission.validate import validate_text
+from missionkit.onboard.config import FailsafeSection, GcsSection, OnboardConfig
+from missionkit.onboard.runtime import OnboardRuntime, RunLog
+from missionkit.sim import Simulator, load_vessel, load_world
+
+ROOT = Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location(
+    "_links_conftest_sil", ROOT / "tests" / "links" / "conftest.py"
+)
+assert _spec is not None and _spec.loader is not None
+_links = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_links)
+
+MISSION = """\
+version: 1
+mission: sil_short
+description: two short legs for software-in-the-loop tests
+origin: {lat: 22.0185, lon: 113.7120}
+guidance: {speed: 1.5 m/s, victory_radius: 3 m}
+initial: ready
+states:
+  ready: {description: wait for start, action: stop}
+  legs:
+    description: two legs
+    action: {follow_path: {waypoints: [{x: 0, y: 0}, {x: 15, y: 0}, {x: 15, y: 12}]}}
+  done: {description: finished, action: stop, final: true}
+transitions:
+  - {from: ready, to: legs, on: start}
+  - {from: legs, to: done, when: path_done}
+  - {from: legs, to: ready, on: abort}
+"""
+
+
+def free_port(kind: int = socket.SOCK_STREAM) -> int:
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def wait_until(cond: Callable[[], bool], timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.05)
+    return cond()
+
+
+class Relay:
+    """A TCP relay of the NMEA stream that can be cut, or fed garbage."""
+
+    def __init__(self, upstream_port: int) -> None:
+        self.upstream = upstream_port
+        self.server = socket.create_server(("127.0.0.1", 0))
+        self.port = self.server.getsockname()[1]
+        self.passing = threading.Event()
+        self.passing.set()
+        self.garbage = b""
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        self.server.settimeout(0.2)
+        while not self._stop.is_set():
+            try:
+                down, _ = self.server.accept()
+            except TimeoutError:
+                continue
+            try:
+                up = socket.create_connection(("127.0.0.1", self.upstream), timeout=2.0)
+            except OSError:
+                down.close()
+                continue
+            up.settimeout(0.2)
+            with up, down:
+                while not self._stop.is_set():
+                    try:
+                        data = up.recv(4096)
+                    except TimeoutError:
+                        continue
+                    if not data:
+                        break
+                    if self.garbage:
+                        data, self.garbage = self.garbage + data, b""
+                    if self.passing.is_set():
+                        try:
+                            down.sendall(data)
+                        except OSError:
+                            break
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(2.0)
+        self.server.close()
+
+
+class GroundStation:
+    """A pymavlink client that keeps sending its heartbeat."""
+
+    def __init__(self, port: int) -> None:
+        self.conn = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255)
+        self.beating = True
+        self._last = 0.0
+        self.texts: list[str] = []
+
+    def beat(self) -> None:
+        if self.beating and time.monotonic() - self._last > 0.5:
+            self.conn.mav.heartbeat_send(
+                mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0
+            )
+            self._last = time.monotonic()
+
+    def wait(
+        self, kind: str, cond: Callable[[Any], bool] = lambda m: True, timeout_s: float = 5.0
+    ) -> Any:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self.beat()
+            msg = self.conn.recv_match(blocking=True, timeout=0.05)
+            if msg is None:
+                continue
+            if msg.get_type() == "STATUSTEXT":
+                self.texts.append(msg.text)
+            if msg.get_type() == kind and cond(msg):
+                return msg
+        raise AssertionError(f"no {kind} within {timeout_s} s (texts: {self.texts[-5:]})")
+
+    def command(self, cmd: int, p1: float = 0.0) -> Any:
+        self.conn.mav.command_long_send(1, 1, cmd, 0, p1, 0, 0, 0, 0, 0, 0)
+        return self.wait("COMMAND_ACK", lambda m: m.command == cmd)
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+@pytest.fixture
+def rig(tmp_path: Path) -> Iterator[dict[str, Any]]:
+    broker = _links.Broker(tmp_path)
+    broker.start()
+    sim = Simulator(
+        load_vessel(ROOT / "vessels/iivc_catamaran.yaml"),
+        load_world(ROOT / "worlds/calm.yaml"),
+        seed=2,
+    )
+    emu = LowLevelEmulator(sim, make_config(broker_port=broker.port, nmea_port=0))
+    emu.start()
+    assert emu.wait_connected(5.0)
+    relay = Relay(emu.nmea_port)
+    gcs_port = free_port(socket.SOCK_DGRAM)
+    config = OnboardConfig(
+        ins=InsTcpConfig(port=relay.port, backoff_initial_s=0.1, backoff_max_s=0.5),
+        mqtt=MqttLinkConfig(
+            port=broker.port, client_id="missionkit-sil", battery_topic="/Battery", keepalive_s=2
+        ),
+        gcs=GcsSection(endpoint=f"udpin:127.0.0.1:{gcs_port}", timeout_s=2.0),
+        failsafe=FailsafeSection(nav_timeout_s=0.5, gcs_lost="hold"),
+        log_dir=str(tmp_path / "runs"),
+    )
+    registry = Registry.discover()
+    mission = validate_text(MISSION, registry, "sil.yaml").mission
+    assert mission is not None
+    runtime = OnboardRuntime(mission, config, registry, log=RunLog(tmp_path / "run"))
+    runtime.start()
+    gcs = GroundStation(gcs_port)
+    parts = {
+        "broker": broker,
+        "emu": emu,
+        "relay": relay,
+        "runtime": runtime,
+        "gcs": gcs,
+        "tmp": tmp_path,
+    }
+    try:
+        yield parts
+    finally:
+        gcs.close()
+        runtime.stop()
+        relay.stop()
+        emu.stop()
+        broker.stop()
+
+
+def arm_and_start(gcs: GroundStation) -> None:
+    gcs.wait("HEARTBEAT", lambda m: m.type == mavutil.mavlink.MAV_TYPE_SURFACE_BOAT)
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+    gcs.wait("HEARTBEAT", lambda m: m.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_MISSION_START)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+
+
+def test_ground_station_tunes_starts_and_sees_the_mission_finish(rig: dict[str, Any]) -> None:
+    gcs, runtime, emu = rig["gcs"], rig["runtime"], rig["emu"]
+    gcs.wait("HEARTBEAT")
+    # thrusters at zero while disarmed, and start refused
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_MISSION_START)
+    assert ack.result != mavutil.mavlink.MAV_RESULT_ACCEPTED
+    assert emu.thrusters == (0.0, 0.0)
+    wanted = {"LOS_LOOKAHEAD", "PID_KP", "PID_KI", "PID_KD", "CRUISE_SPEED", "WP_RADIUS"}
+    names: set[str] = set()
+    gcs.conn.mav.param_request_list_send(1, 1)
+    deadline = time.monotonic() + 10
+    while not wanted <= names and time.monotonic() < deadline:
+        try:
+            names.add(gcs.wait("PARAM_VALUE", timeout_s=2.0).param_id)
+        except AssertionError:  # UDP: ask again for what is missing, as a GCS does
+            for name in wanted - names:
+                gcs.conn.mav.param_request_read_send(1, 1, name.encode(), -1)
+    assert wanted <= names
+    gcs.conn.mav.param_set_send(1, 1, b"PID_KP", 1.2, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+    gcs.wait("PARAM_VALUE", lambda m: m.param_id == "PID_KP" and abs(m.param_value - 1.2) < 1e-6)
+    assert wait_until(lambda: runtime.tuning["kp"] == pytest.approx(1.2), 2.0)
+    arm_and_start(gcs)
+    gcs.wait("MISSION_ITEM_REACHED", timeout_s=30.0)
+    gcs.wait("STATUSTEXT", lambda m: "-> done" in m.text, timeout_s=40.0)
+    assert runtime.engine.finished
+    x, y = emu.sim.truth().x_m, emu.sim.truth().y_m
+    assert math.hypot(x - 15.0, y - 12.0) < 6.0  # done 3 m before the end, plus the corner
+    assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 2.0)  # final state: stopped
+    # every input and output is in the run log, with times
+    import json
+
+    runtime.log.flush()
+    records = [json.loads(line) for line in (rig["tmp"] / "run" / "log.jsonl").open()]
+    kinds = {r["kind"] for r in records}
+    assert {"nmea_raw", "command", "gcs_command", "param", "transition", "text"} <= kinds
+    raw = "".join(r["data"] for r in records if r["kind"] == "nmea_raw")
+    assert "$GPFPD," in raw
+    assert all(r["t_s"] >= 0 for r in records)
+    # and in run.mcap: fixes, the raw MQTT and MAVLink traffic both ways
+    from missionkit.logs.read import read_run
+
+    runtime.log.mcap.close()  # finish the file; the runtime's later records are dropped
+    mcap = read_run(rig["tmp"] / "run" / "run.mcap")
+    counts = mcap.counts()
+    assert counts["/gnss"] > 50 and counts["/nav"] == counts["/gnss"] and counts["/raw/ins"] > 0
+    for link in ("/raw/mqtt", "/raw/mavlink"):
+        assert {m.data["direction"] for m in mcap.messages[link]} == {"in", "out"}, link
+
+
+def test_cut_nmea_stops_the_thrusters_within_the_timeout(rig: dict[str, Any]) -> None:
+    gcs, relay, emu, runtime = rig["gcs"], rig["relay"], rig["emu"], rig["runtime"]
+    arm_and_start(gcs)
+    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 10.0)
+    relay.passing.clear()
+    t_cut = time.monotonic()
+    # the runtime's own failsafe (nav 0.5 s + one control period), not only the emulator's
+    assert wait_until(lambda: runtime._failsafe.startswith("navigation stale"), 1.5)
+    assert time.monotonic() - t_cut < 0.5 + 0.1 + 0.5
+    assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 1.5)
+    gcs.wait("STATUSTEXT", lambda m: "navigation stale" in m.text)
+    relay.passing.set()
+    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 5.0)  # resumes
+    assert runtime._failsafe == ""
+
+
+def test_garbage_nmea_and_random_mavlink_bytes_crash_nothing(rig: dict[str, Any]) -> None:
+    gcs, relay, emu, runtime = rig["gcs"], rig["relay"], rig["emu"], rig["runtime"]
+    arm_and_start(gcs)
+    relay.garbage = os.urandom(3000) + b"$GPGGA,bad*00\r\n$GPFPD,,,,*7F\r\n"
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    port = int(runtime.config.gcs.endpoint.rsplit(":", 1)[1])
+    for _ in range(300):
+        sock.sendto(os.urandom(64), ("127.0.0.1", port))
+    sock.close()
+    gcs.wait("STATUSTEXT", lambda m: "-> done" in m.text, timeout_s=40.0)
+    assert runtime.ins.status.connected
+    truth = emu.sim.truth()
+    assert math.hypot(truth.x_m, truth.y_m) > 12.0  # the mission went on to its end
+
+
+def test_broker_restart_mid_mission(rig: dict[str, Any]) -> None:
+    gcs, broker, emu, runtime = rig["gcs"], rig["broker"], rig["emu"], rig["runtime"]
+    arm_and_start(gcs)
+    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 10.0)
+    broker.kill()
+    assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 2.0)  # no commands reach it
+    broker.start()
+    assert wait_until(lambda: runtime.mqtt.connected, 15.0)
+    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 15.0)
+    gcs.wait("STATUSTEXT", lambda m: "-> done" in m.text, timeout_s=45.0)
+
+
+def test_ground_station_lost_holds_position(rig: dict[str, Any]) -> None:
+    gcs, runtime = rig["gcs"], rig["runtime"]
+    arm_and_start(gcs)
+    time.sleep(1.0)
+    gcs.beating = False
+    assert wait_until(lambda: runtime._override is not None, 6.0)
+    assert type(runtime._override).__name__ == "HoldPosition"
+
+
+def test_run_command_starts_and_stops_on_sigterm(tmp_path: Path) -> None:
+    mission = tmp_path / "m.yaml"
+    mission.write_text(MISSION)
+    vessel = tmp_path / "vessel.yaml"
+    vessel.write_text(
+        (ROOT / "vessels/iivc_catamaran.yaml").read_text()
+        + f"\nonboard:\n  ins: {{port: {free_port()}}}\n  mqtt: {{port: {free_port()}}}\n"
+        f"  gcs: {{endpoint: 'udpin:127.0.0.1:{free_port(socket.SOCK_DGRAM)}'}}\n"
+        f"  log_dir: {tmp_path / 'runs'}\n"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "missionkit", "run", str(mission), "--vessel", str(vessel)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = proc.stdout.readline() if proc.stdout else ""
+        assert "running" in line, line + (proc.stderr.read() if proc.stderr else "")
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=15)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "stopped (thrusters at zero)" in out
+    assert "Traceback" not in err
+
+
+def test_run_command_refuses_a_broken_vessel_file(tmp_path: Path) -> None:
+    mission = tmp_path / "m.yaml"
+    mission.write_text(MISSION)
+    vessel = tmp_path / "vessel.yaml"
+    vessel.write_text("onboard:\n  failsafe: {nav_timeot_s: 1}\n")
+    out = subprocess.run(
+        [sys.executable, "-m", "missionkit", "run", str(mission), "--vessel", str(vessel)],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert out.returncode == 1
+    assert "vessel.yaml:2:" in out.stderr and "[unknown-key]" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_an_uploaded_waypoint_list_runs_as_the_mission(rig: dict[str, Any]) -> None:
+    from missionkit.guidance.frame import LocalFrame
+
+    gcs, runtime, emu = rig["gcs"], rig["runtime"], rig["emu"]
+    frame = LocalFrame(22.0185, 113.7120)
+    points = [frame.to_geodetic(x, y) for x, y in ((0.0, 0.0), (12.0, 3.0), (20.0, 10.0))]
+    gcs.wait("HEARTBEAT")
+    gcs.conn.mav.mission_count_send(1, 1, len(points), mavutil.mavlink.MAV_MISSION_TYPE_MISSION)
+    for _ in points:
+        req = gcs.wait("MISSION_REQUEST_INT", timeout_s=3.0)
+        lat, lon = points[req.seq]
+        gcs.conn.mav.mission_item_int_send(
+            1, 1, req.seq, mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            mavutil.mavlink.MAV_CMD_NAV_WAYPOINT, 0, 1, 0, 0, 0, 0,
+            int(lat * 1e7), int(lon * 1e7), 0.0, mavutil.mavlink.MAV_MISSION_TYPE_MISSION,
+        )
+    ack = gcs.wait("MISSION_ACK", timeout_s=3.0)
+    assert ack.type == mavutil.mavlink.MAV_MISSION_ACCEPTED
+    assert wait_until(lambda: runtime.engine.mission.name == "uploaded_waypoints", 5.0)
+    arm_and_start(gcs)
+    gcs.wait("STATUSTEXT", lambda m: "-> finished" in m.text, timeout_s=45.0)
+    truth = emu.sim.truth()
+    assert math.hypot(truth.x_m - 20.0, truth.y_m - 10.0) < 7.0
+
+
+def test_low_battery_runs_the_configured_action(rig: dict[str, Any]) -> None:
+    gcs, runtime = rig["gcs"], rig["runtime"]
+    # the emulator's battery reads ~25 V: a 30 V threshold makes it low at once
+    runtime.config = runtime.config.model_copy(
+        update={"failsafe": replace_failsafe(runtime.config.failsafe, low_battery_v=30.0)}
+    )
+    arm_and_start(gcs)
+    assert wait_until(lambda: runtime._failsafe.startswith("low battery"), 5.0)
+    assert type(runtime._override).__name__ == "ApproachPoint"  # `return` to the start
+    if not any("low battery" in text for text in gcs.texts):
+        gcs.wait("STATUSTEXT", lambda m: "low battery" in m.text)
+
+
+def replace_failsafe(section: FailsafeSection, **changes: Any) -> FailsafeSection:
+    return section.model_copy(update=changes)
+
+
+def test_an_exception_in_the_control_step_zeroes_the_thrusters(rig: dict[str, Any]) -> None:
+    gcs, runtime, emu = rig["gcs"], rig["runtime"], rig["emu"]
+    arm_and_start(gcs)
+    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 10.0)
+
+    def broken(*_args: Any) -> Any:
+        raise RuntimeError("autopilot exploded")
+
+    runtime.autopilot.step = broken  # type: ignore[method-assign]
+    gcs.wait("STATUSTEXT", lambda m: "control fault" in m.text and "exploded" in m.text)
+    assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 1.0)

@@ -1,0 +1,263 @@
+"""`missionkit report RUN` on a real Task 3 run folder: files, PNGs, the HTML page, errors."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import json
+import re
+import subprocess
+import sys
+import types
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib import image as mpimg
+
+from missionkit.cli import main
+from missionkit.reports import html as hp
+from missionkit.reports import run_report as rp
+from missionkit.simrun.folder import write_run_folder
+from missionkit.simrun.run import SimRun, run_simulation
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def task3(tmp_path_factory: pytest.TempPathFactory) -> tuple[SimRun, Path]:
+    run = run_simulation(
+        ROOT / "missions" / "task3_rescue.yaml",
+        world=ROOT / "worlds" / "task3_demo.yaml",
+        vessel=ROOT / "vessels" / "iivc_catamaran.yaml",
+        seed=0,
+    )
+    folder = tmp_path_factory.mktemp("run") / "task3_rescue-0"
+    write_run_folder(run, folder, plots=False)
+    return run, folder
+
+
+@pytest.fixture(scope="module")
+def written(task3: tuple[SimRun, Path]) -> list[Path]:
+    return rp.write_report(task3[1])
+
+
+def test_report_writes_every_figure_and_the_page(task3: tuple[SimRun, Path],
+                                                 written: list[Path]) -> None:
+    folder = task3[1]
+    assert [p.name for p in written] == [*rp.FIGURE_FILES, rp.HTML_FILE]
+    assert all(p.parent == folder / "report" for p in written)
+    for png in written[:-1]:
+        img = mpimg.imread(png)
+        h, w = img.shape[:2]
+        assert 700 <= w <= 1600 and 300 <= h <= 1200, (png.name, img.shape)
+        assert float(np.std(img[..., :3])) > 0.02, f"{png.name} looks blank"
+    # The trajectory is the tall one (north up, 60 m wide by 100 m high sweep).
+    traj = mpimg.imread(written[0])
+    assert traj.shape[0] > 800
+
+
+def test_page_is_self_contained_and_embeds_every_png(written: list[Path]) -> None:
+    page = written[-1].read_text(encoding="utf-8")
+    assert hp.external_urls(page) == []
+    assert "http://" not in page and "https://" not in page
+    imgs = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
+    assert len(imgs) == len(rp.FIGURE_FILES) == page.count("<img")
+    for png, b64 in zip(written[:-1], imgs, strict=True):
+        assert base64.b64decode(b64) == png.read_bytes(), png.name
+    assert "<script>" in page and "naturalWidth" in page  # image check for the browser test
+
+
+def test_page_tables_summary_and_transitions(task3: tuple[SimRun, Path],
+                                             written: list[Path]) -> None:
+    run = task3[0]
+    page = written[-1].read_text(encoding="utf-8")
+    assert "<td>task3_rescue</td>" in page and "<td>task3_demo</td>" in page
+    assert "<td>completed</td>" in page
+    assert f'<td class="num">{run.duration_s:.3f}</td>' in page
+    trs = page.split('id="transitions"')[1]
+    assert trs.count("<tr>") == len(run.transitions) + 1  # header + one row each
+    assert "<td>d_ball &lt; 10 m</td>" in trs  # escaped trigger text
+    # missionkit.scoring (on main) judged the run against its mission.
+    score = page.split('id="score"')[1].split('id="figures"')[0]
+    assert '<b>task3</b>: <span class="pass">PASS</span>' in score
+    assert "Scored against the mission file" in score
+    assert "<td>yellow_circled</td><td class=\"num\">2</td>" in score
+
+
+def test_loaded_folder_matches_the_run_in_memory(task3: tuple[SimRun, Path]) -> None:
+    run, folder = task3
+    loaded = rp.load_run_folder(folder)
+    assert loaded.n == run.log.n
+    np.testing.assert_array_equal(loaded.col("true_x_m"), run.log.column("true_x_m"))
+    assert list(loaded.text["state"]) == run.log.text("state")
+    assert len(loaded.paths) == len(run.paths) and len(loaded.objects) == 4
+    # Mean |y_e| while following, recomputed from the in-memory log.
+    mode = np.array(run.log.text("mode"))
+    sel = np.isin(mode, ("follow", "corner_turn")) & (run.log.column("path") >= 0)
+    err = np.abs(run.log.column("true_cross_track_m")[sel])
+    mean, p95, n = rp.cross_track_stats(loaded)
+    assert n == int(np.isfinite(err).sum()) > 1000
+    assert mean == pytest.approx(float(np.nanmean(err)))
+    assert p95 == pytest.approx(float(np.nanpercentile(err, 95)))
+
+
+def test_state_curve_follows_table_1_numbering(task3: tuple[SimRun, Path]) -> None:
+    run, folder = task3
+    idx, labels = rp.state_indices(rp.load_run_folder(folder).text["state"])
+    assert labels == ["S0", "S1", "S2", "S3", "S4"]
+    changes = idx[np.flatnonzero(np.diff(idx)) + 1].astype(int).tolist()
+    assert changes == [int(t.dest[1:]) for t in run.transitions]
+    assert changes == [1, 2, 3, 4, 1, 2, 3, 4, 1, 2, 0]
+
+
+def test_state_indices_by_first_entry_when_not_numbered() -> None:
+    idx, labels = rp.state_indices(["ready", "line_1", "", "obstacle_1", "line_1", "ready"])
+    assert labels == ["ready", "line_1", "obstacle_1"]
+    assert idx[[0, 1, 3, 4, 5]].tolist() == [0, 1, 2, 1, 0] and np.isnan(idx[2])
+    idx, labels = rp.state_indices(["S0", "S2", "S0"])
+    assert labels == ["S0", "", "S2"] and idx.tolist() == [0, 2, 0]
+
+
+def test_cli_prints_the_files_and_honours_out(task3: tuple[SimRun, Path],
+                                              tmp_path: Path) -> None:
+    out = tmp_path / "rep"
+    proc = subprocess.run(
+        [sys.executable, "-m", "missionkit", "report", str(task3[1]), "--out", str(out),
+         "--no-score"],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"},
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == [str(out / n) for n in (*rp.FIGURE_FILES, rp.HTML_FILE)]
+    assert "No competition score: scoring not asked for." in (out / rp.HTML_FILE).read_text()
+
+
+def _copy_folder(src: Path, dst: Path) -> Path:
+    dst.mkdir()
+    for name in ("timeseries.csv", "summary.json", "scene.json"):
+        (dst / name).write_bytes((src / name).read_bytes())
+    return dst
+
+
+def _report_error(capsys: pytest.CaptureFixture[str], folder: Path) -> str:
+    code = main(["report", str(folder), "--no-score"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    assert err.startswith("missionkit report: ")
+    return err
+
+
+def test_errors_are_one_line_exit_2(task3: tuple[SimRun, Path], tmp_path: Path,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    src = task3[1]
+    assert "no such run folder" in _report_error(capsys, tmp_path / "nope")
+
+    no_scene = _copy_folder(src, tmp_path / "no_scene")
+    (no_scene / "scene.json").unlink()
+    assert "scene.json: missing" in _report_error(capsys, no_scene)
+
+    bad_json = _copy_folder(src, tmp_path / "bad_json")
+    (bad_json / "summary.json").write_text('{"mission": "x",\n  "seed": }\n')
+    assert "summary.json:2:11: bad JSON" in _report_error(capsys, bad_json)
+
+    bad_cell = _copy_folder(src, tmp_path / "bad_cell")
+    lines = (bad_cell / "timeseries.csv").read_text().splitlines()
+    cells = lines[5].split(",")
+    cells[1] = "north"
+    lines[5] = ",".join(cells)
+    (bad_cell / "timeseries.csv").write_text("\n".join(lines) + "\n")
+    assert "timeseries.csv:6: column x_m: not a number: 'north'" in _report_error(
+        capsys, bad_cell)
+
+    short_row = _copy_folder(src, tmp_path / "short_row")
+    lines = (short_row / "timeseries.csv").read_text().splitlines()
+    lines[3] = lines[3].rsplit(",", 2)[0]
+    (short_row / "timeseries.csv").write_text("\n".join(lines) + "\n")
+    assert "timeseries.csv:4: 33 cells, the header has 35" in _report_error(capsys, short_row)
+
+    no_col = _copy_folder(src, tmp_path / "no_col")
+    lines = (no_col / "timeseries.csv").read_text().splitlines()
+    (no_col / "timeseries.csv").write_text(lines[0].replace("state", "stat") + "\n"
+                                           + "\n".join(lines[1:]) + "\n")
+    assert "timeseries.csv:1: missing column(s) state" in _report_error(capsys, no_col)
+
+    bad_scene = _copy_folder(src, tmp_path / "bad_scene")
+    scene = json.loads((bad_scene / "scene.json").read_text())
+    scene["objects"][1]["x_m"] = "far"
+    (bad_scene / "scene.json").write_text(json.dumps(scene))
+    assert "objects[1].x_m: expected a number" in _report_error(capsys, bad_scene)
+
+
+@dataclass(frozen=True)
+class _FakeScore:
+    task: str = "task3"
+    passed: bool = False
+    figures: dict[str, object] = field(default_factory=lambda: {
+        "yellow_circled": 1, "yellow_total": 2, "min_black_clearance_m": 2.75})
+    failures: tuple[str, ...] = ("yellow ball 2 (id 2): not circled",)
+
+
+def test_score_table_when_scoring_is_installed(task3: tuple[SimRun, Path], tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    fake = types.ModuleType("missionkit.scoring")
+    seen: list[Path] = []
+
+    def load_run(folder: Path) -> str:
+        seen.append(Path(folder))
+        return "record"
+
+    def score_run(record: str, mission: object = None) -> _FakeScore:
+        assert record == "record"
+        return _FakeScore()
+
+    fake.load_run = load_run  # type: ignore[attr-defined]
+    fake.score_run = score_run  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "missionkit.scoring", fake)
+    page = rp.write_report(task3[1], tmp_path / "a")[-1].read_text()
+    assert seen == [task3[1]]
+    assert '<span class="fail">FAIL</span>' in page and "<b>task3</b>" in page
+    assert "<td>min_black_clearance_m</td><td class=\"num\">2.750</td>" in page
+    assert '<tr class="bad"><td>yellow ball 2 (id 2): not circled</td></tr>' in page
+
+    def broken(record: str, mission: object = None) -> None:
+        raise RuntimeError("no scorer for this mission")
+
+    fake.score_run = broken  # type: ignore[attr-defined]
+    page = rp.write_report(task3[1], tmp_path / "b")[-1].read_text()
+    assert "not scored: RuntimeError: no scorer for this mission" in page
+
+    monkeypatch.setitem(sys.modules, "missionkit.scoring", None)  # import fails
+    assert rp.score_view(rp.load_run_folder(task3[1])).note == (
+        "missionkit.scoring is not installed")
+
+
+def test_external_urls_finds_what_would_need_the_network() -> None:
+    body = hp.figure(b"\x89PNG\r\n\x1a\n" + bytes(range(256)), "x") + '<a href="#top">s</a>'
+    assert hp.external_urls(hp.page("t", body)) == []
+    # A base64 payload may spell an attribute; it is not one.
+    assert hp.external_urls('<img src="data:image/png;base64,AB+src=CD/EF">') == []
+    assert hp.external_urls('<img src="shot.png">') == ["shot.png"]
+    assert hp.external_urls('<link href="https://cdn.example/x.css">')[0].startswith("https:")
+    assert hp.external_urls("<style>@import 'a.css'; b { background: url(b.png) }</style>") \
+        == ["a.css", "b.png"]
+    with pytest.raises(ValueError, match="not a PNG"):
+        hp.png_data_uri(b"GIF89a")
+    with pytest.raises(ValueError, match="row 0: 1 cells, the header has 2"):
+        hp.table(["a", "b"], [[1]])
+
+
+def test_only_the_required_columns_still_report(task3: tuple[SimRun, Path],
+                                                tmp_path: Path) -> None:
+    src = _copy_folder(task3[1], tmp_path / "few")
+    with (src / "timeseries.csv").open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    keep = [rows[0].index(c) for c in rp.REQUIRED_COLUMNS]
+    with (src / "timeseries.csv").open("w", newline="") as fh:
+        csv.writer(fh).writerows([[r[i] for i in keep] for r in rows])
+    files = rp.write_report(src, score=False)
+    assert [p.name for p in files] == [*rp.FIGURE_FILES, rp.HTML_FILE]
+    assert rp.cross_track_stats(rp.load_run_folder(src))[2] == 0  # no mode column
+    assert hp.external_urls(files[-1].read_text()) == []
