@@ -7,9 +7,15 @@ file's folder (``vessels/perception/otter.yaml`` for ``vessels/otter.yaml``); th
 ``vessels/*.yaml`` globs of the vessel tools then do not see it. A ``perception:``
 key in the vessel file itself is read first, should the vessel loader ever take it.
 
-Relative paths (the camera calibration) are taken from the vessel file's folder.
-Angles are radians and lengths metres, as in :class:`CameraMounting` and
-:class:`LidarConfig`, whose field names these sections reuse.
+Relative paths (the camera calibration) are taken from the vessel file's folder
+(:func:`settings_folder`). Angles are radians and lengths metres, as in
+:class:`CameraMounting`, :class:`LidarConfig` and :class:`TrackerConfig`, whose field
+names these sections reuse.
+
+The ``tracker:`` section is the boat's one tracker configuration: the perception
+chain (:class:`missionkit.perception.chain.PerceptionChain`) is built from it onboard
+and in the simulator, so the same boat tracks the same way in both (a simulated
+world may still set the hold, see docs/sim-perception.md).
 
 Problems are reported as ``path:line:col: error [code] message`` lines, every
 problem at once, through the mission loader's position-keeping YAML reader.
@@ -19,12 +25,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from missionkit.perception.colours import DEFAULT_COLOURS, ColourSpec, VisionConfig
 from missionkit.perception.lidar_config import LidarConfig
+from missionkit.perception.tracking import TrackerConfig, TrackerError
+from missionkit.perception.types import Source
 
 if TYPE_CHECKING:
     from missionkit.perception.camera import CameraModel, CameraMounting
@@ -33,8 +41,10 @@ __all__ = [
     "CameraSettings",
     "PerceptionConfig",
     "PerceptionConfigError",
+    "TrackerSettings",
     "load_perception",
     "perception_file_for",
+    "settings_folder",
 ]
 
 #: Default horizontal field of view: the paper's camera (section 2.1.2).
@@ -102,6 +112,87 @@ class CameraSettings(BaseModel):
         return CameraModel.from_fov(self.hfov_rad, width, height)
 
 
+#: The tracker's own defaults: the ``tracker:`` section's defaults are these, not copies.
+_TRACKER = TrackerConfig()
+
+
+class TrackerSettings(BaseModel):
+    """The tracker section: the fields of :class:`TrackerConfig`, typed and bounded.
+
+    Defaults are :class:`TrackerConfig`'s. The bounds are its own checks, each on the
+    field it concerns so that a bad value is reported at its line and column, with
+    ``hold_s`` at least 2 s (as the tracker's docs and a simulated world's
+    ``track_hold_s`` ask) and every number finite.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    gate_sigmas: float = Field(_TRACKER.gate_sigmas, gt=0.0,
+                               description="Association gate in combined sigmas.")
+    min_gate_m: float = Field(_TRACKER.min_gate_m, gt=0.0,
+                              description="Smallest gate (each axis of the gate ellipse).")
+    max_gate_m: float = Field(_TRACKER.max_gate_m, gt=0.0,
+                              description="Largest gate (each axis), at least min_gate_m.")
+    process_noise_m2ps: float = Field(_TRACKER.process_noise_m2ps, ge=0.0,
+                                      description="Position variance added per second.")
+    max_sigma_m: float = Field(_TRACKER.max_sigma_m, gt=0.0,
+                               description="Cap of a held track's sigma.")
+    confirm_hits: int = Field(_TRACKER.confirm_hits, ge=1,
+                              description="M of the M-of-N confirmation.")
+    confirm_window: int = Field(_TRACKER.confirm_window, ge=1,
+                                description="N: calls after birth, at least confirm_hits.")
+    hold_s: float = Field(_TRACKER.hold_s, ge=2.0,
+                          description="How long a confirmed track is kept without detection.")
+    merge_distance_m: float = Field(_TRACKER.merge_distance_m, ge=0.0,
+                                    description="Tracks closer than this are merged.")
+    merge_sigmas: float = Field(_TRACKER.merge_sigmas, ge=0.0,
+                                description="Tracks within this many combined sigmas merge.")
+    colour_mismatch_cost: float = Field(_TRACKER.colour_mismatch_cost, ge=0.0,
+                                        description="Cost added for a colour disagreement.")
+    size_smoothing: float = Field(_TRACKER.size_smoothing, gt=0.0, le=1.0,
+                                  description="Weight of a new size measurement.")
+    weak_birth_exclusion_m: float = Field(
+        _TRACKER.weak_birth_exclusion_m, ge=0.0,
+        description="No camera- or radar-born track this close to a confirmed one.")
+    camera_floor_fraction: float = Field(
+        _TRACKER.camera_floor_fraction, ge=0.0, le=1.0,
+        description="A camera-only track keeps this fraction of its latest fix's sigma.")
+    birth_sources: frozenset[Source] = Field(
+        cast("frozenset[Source]", _TRACKER.birth_sources),
+        description="Sources whose unassigned detections start tracks.")
+    vote_sources: frozenset[Source] = Field(
+        cast("frozenset[Source]", _TRACKER.vote_sources),
+        description="Sources whose colour counts in the vote.")
+
+    @field_validator("max_gate_m")
+    @classmethod
+    def _gate_bounds_ordered(cls, value: float, info: ValidationInfo) -> float:
+        low = info.data.get("min_gate_m")
+        if low is not None and value < low:
+            raise ValueError(f"must be at least min_gate_m ({low:g}), got {value:g}")
+        return value
+
+    @field_validator("confirm_window")
+    @classmethod
+    def _window_holds_the_hits(cls, value: int, info: ValidationInfo) -> int:
+        hits = info.data.get("confirm_hits")
+        if hits is not None and value < hits:
+            raise ValueError(f"must be at least confirm_hits ({hits}), got {value}")
+        return value
+
+    @model_validator(mode="after")
+    def _tracker_takes_it(self) -> TrackerSettings:
+        try:  # every check of the tracker's own, should one be added there only
+            self.tracker_config()
+        except TrackerError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    def tracker_config(self) -> TrackerConfig:
+        """The settings as the tracker takes them."""
+        return TrackerConfig(**{name: getattr(self, name) for name in type(self).model_fields})
+
+
 class PerceptionConfig(BaseModel):
     """Every perception setting of one boat; each section has working defaults.
 
@@ -110,6 +201,7 @@ class PerceptionConfig(BaseModel):
         colours: Ball colours (HSV boxes, diameters); defaults from ``DEFAULT_COLOURS``.
         vision: Detector tuning (:class:`VisionConfig` fields other than ``colours``).
         lidar: Lidar mounting and pipeline settings (:class:`LidarConfig` fields).
+        tracker: Tracker settings (:class:`TrackerConfig` fields, its defaults).
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
@@ -118,6 +210,7 @@ class PerceptionConfig(BaseModel):
     colours: tuple[ColourSpec, ...] = Field(DEFAULT_COLOURS, min_length=1, max_length=8)
     vision: VisionConfig = Field(default_factory=VisionConfig)
     lidar: LidarConfig = Field(default_factory=LidarConfig)
+    tracker: TrackerSettings = Field(default_factory=TrackerSettings)
 
     @model_validator(mode="after")
     def _colours_in_one_place(self) -> PerceptionConfig:
@@ -133,11 +226,26 @@ class PerceptionConfig(BaseModel):
         """The detector settings with this boat's colours."""
         return self.vision.model_copy(update={"colours": self.colours})
 
+    def tracker_config(self) -> TrackerConfig:
+        """This boat's tracker settings: the one source of them, onboard and simulated."""
+        return self.tracker.tracker_config()
+
 
 def perception_file_for(vessel_path: str | Path) -> Path:
     """Where a vessel's separate perception file is: ``<folder>/perception/<stem>.yaml``."""
     vessel = Path(vessel_path)
     return vessel.parent / "perception" / f"{vessel.stem}.yaml"
+
+
+def settings_folder(path: str | Path) -> Path:
+    """The folder a perception setting's relative paths start from: the vessel file's.
+
+    Args:
+        path: The vessel file, or its perception file (``<folder>/perception/<stem>.yaml``,
+            whose settings are then relative to ``<folder>``).
+    """
+    folder = Path(path).parent
+    return folder.parent if folder.name == "perception" else folder
 
 
 def _read(path: Path) -> tuple[Any, Any, Any]:
