@@ -4,10 +4,13 @@ The paper's Thread 2 (vision over RTSP) and Thread 3 (lidar over UDP) each run
 here as a thread that takes the newest frame or scan from its link, runs the
 pipeline (OpenCV, Open3D) and leaves the detections in a one-slot mailbox. The
 control step calls :meth:`PerceptionService.tracks` with the navigation state:
-the newest detections of each source are fused (colour from the camera,
-position from the lidar, the radar as a third, weaker source), placed in the
-local frame and handed to the tracker, whose tracks the engine's triggers read.
-A pipeline that raises is logged and counted; the activity goes on.
+the newest detections of each source go through the boat's
+:class:`~missionkit.perception.chain.PerceptionChain` (fused: colour from the
+camera, position from the lidar, the radar as a third, weaker source; placed in
+the local frame; tracked with the ``tracker:`` settings of the vessel's perception
+file, the same chain and settings as the simulator's ``sensors`` mode), whose
+tracks the engine's triggers read. A pipeline that raises is logged and counted;
+the activity goes on.
 """
 
 from __future__ import annotations
@@ -18,10 +21,15 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from missionkit.guidance.state import NavState
 from missionkit.perception.types import Detection, TrackedObject
+
+if TYPE_CHECKING:
+    from missionkit.perception.chain import PerceptionChain
+    from missionkit.perception.fusion import FusionConfig
+    from missionkit.perception.tracking import Tracker
 
 _LOG = logging.getLogger("missionkit.run.perception")
 
@@ -47,13 +55,25 @@ class PerceptionService:
     """Runs the pipelines on their own threads and tracks what they see.
 
     Args:
-        base_dir: Folder of the vessel file (its perception settings are read from it).
-        vessel_path: The vessel file, for ``missionkit.perception.config.load_perception``.
+        vessel_path: The vessel file (or its perception file): its perception settings
+            (``missionkit.perception.config.load_perception``) give the camera, lidar
+            and tracker settings; relative paths in them start from its folder.
         camera: An RTSP camera link, or None.
         lidar: A lidar UDP reader, or None.
         radar: A radar TCP client, or None.
         nav: Callable giving the newest navigation state (roll and pitch for the pipelines).
         clock: Run clock in seconds.
+
+    Attributes:
+        config: The vessel's perception settings.
+        source: The file they were read from, None for the defaults.
+        base_dir: Folder relative paths in them (the camera calibration) start from.
+        chain: Fusion, placement and tracker, built from ``config``.
+        errors: Frames whose pipeline raised, by source.
+        frames: Frames processed, by source.
+
+    Raises:
+        PerceptionConfigError: The vessel's perception settings are bad (with positions).
     """
 
     def __init__(
@@ -65,15 +85,14 @@ class PerceptionService:
         nav: Callable[[], NavState | None] = lambda: None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        from missionkit.perception.config import load_perception
-        from missionkit.perception.fusion import FusionConfig
-        from missionkit.perception.tracking import Tracker
+        from missionkit.perception.chain import PerceptionChain
+        from missionkit.perception.config import load_perception, settings_folder
 
-        self.config, self.base_dir = load_perception(vessel_path)
+        self.config, self.source = load_perception(vessel_path)
+        self.base_dir = settings_folder(vessel_path)
         self.camera, self.lidar, self.radar = camera, lidar, radar
         self.nav, self.clock = nav, clock
-        self.fusion = FusionConfig()
-        self.tracker = Tracker()
+        self.chain: PerceptionChain = PerceptionChain(self.config.tracker_config())
         self._lock = threading.Lock()
         self._slots = {name: _Slot([], 0.0) for name in ("camera", "lidar", "radar")}
         self._stop = threading.Event()
@@ -81,7 +100,18 @@ class PerceptionService:
         self.errors = {"camera": 0, "lidar": 0, "radar": 0}
         self.frames = {"camera": 0, "lidar": 0, "radar": 0}
 
+    @property
+    def tracker(self) -> Tracker:
+        """The chain's tracker."""
+        return self.chain.tracker
+
+    @property
+    def fusion(self) -> FusionConfig:
+        """The chain's fusion settings."""
+        return self.chain.fusion
+
     def start(self) -> None:
+        """Start the links and one thread per link given."""
         for name, stream, work in (
             ("camera", self.camera, self._camera_loop),
             ("lidar", self.lidar, self._lidar_loop),
@@ -95,6 +125,7 @@ class PerceptionService:
             self._threads.append(thread)
 
     def stop(self) -> None:
+        """Stop the threads (waiting up to 2 s for each) and the links."""
         self._stop.set()
         for thread in self._threads:
             thread.join(2.0)
@@ -132,7 +163,7 @@ class PerceptionService:
         from missionkit.perception.vision import BallDetector
 
         cfg = self.config
-        base = self.base_dir or Path(".")
+        base = self.base_dir
         detector: BallDetector | None = None
 
         def process(frame: Any, t_s: float) -> list[Detection]:
@@ -183,23 +214,15 @@ class PerceptionService:
     # -- for the control step ------------------------------------------------------------
 
     def tracks(self, nav: NavState) -> list[TrackedObject]:
-        """Fuse the newest detections of each source, place them, and update the tracker."""
-        from missionkit.perception.fusion import fuse, to_local
+        """Run the chain on the detections each source made since the last call.
 
+        Args:
+            nav: The navigation state to place them with; its ``t_s`` is the update's
+                time. A state too far from the frames' time places nothing this call.
+        """
         with self._lock:
-            fresh = {name: slot for name, slot in self._slots.items() if slot.fresh}
-            for slot in fresh.values():
+            fresh = {name: slot.detections for name, slot in self._slots.items() if slot.fresh}
+            for slot in self._slots.values():
                 slot.fresh = False
-        if fresh:
-            fused = fuse(
-                fresh["camera"].detections if "camera" in fresh else [],
-                fresh["lidar"].detections if "lidar" in fresh else [],
-                fresh["radar"].detections if "radar" in fresh else [],
-                self.fusion,
-            )
-            try:
-                local = to_local(fused, nav, self.fusion)
-            except ValueError:  # a navigation sample too far from the frames' time
-                local = []
-            return self.tracker.update(local, nav.t_s)
-        return self.tracker.update([], nav.t_s)
+        return self.chain.update(fresh.get("camera", []), fresh.get("lidar", []),
+                                 fresh.get("radar", []), nav, nav.t_s)

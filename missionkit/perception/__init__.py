@@ -1,5 +1,9 @@
 """Perception: camera ball detection (OpenCV), lidar clustering (Open3D), fusion, tracking.
 
+:class:`PerceptionChain` runs one tick of fusion, placement and tracking with a
+boat's settings (:func:`load_perception`, its ``tracker:`` section), onboard and in
+the simulator alike.
+
 Names are imported on first use, so that importing the package (for its types)
 does not pull in OpenCV or Open3D: ``from missionkit.perception import
 BallDetector`` imports OpenCV then, ``LidarPipeline`` Open3D.
@@ -37,7 +41,9 @@ _LAZY = {
     "RadarFrame": "radar",
     "RadarConfig": "radar",
     "radar_detections": "radar",
+    "PerceptionChain": "chain",
     "PerceptionConfig": "config",
+    "TrackerSettings": "config",
     "load_perception": "config",
     "RecordedPerception": "detect",
 }

@@ -1,5 +1,6 @@
 """The runtime's perception activities on real links: lidar packets over UDP and radar
-target lists over TCP become tracks at the ball's position in the local frame."""
+target lists over TCP become tracks at the ball's position in the local frame, through
+the boat's perception chain."""
 
 from __future__ import annotations
 
@@ -16,7 +17,9 @@ from missionkit.links.lidar_udp import LidarUdpReader
 from missionkit.links.radar_driver import encode_frame
 from missionkit.links.radar_tcp import RadarTcpClient
 from missionkit.onboard.perception import PerceptionService
+from missionkit.perception.config import load_perception
 from missionkit.perception.radar import RadarFrame, RadarTarget
+from missionkit.perception.types import Detection
 from missionkit.sim.render_lidar import BallTarget, LidarPose, SyntheticLidar, render_vlp16_packets
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -112,3 +115,23 @@ def test_radar_target_lists_over_tcp_are_detections_ahead() -> None:
         stop.set()
         service.stop()
         server.close()
+
+
+def test_the_service_runs_the_boats_chain_and_a_stale_fix_places_nothing() -> None:
+    service = PerceptionService(VESSEL)  # no links: nothing started, nothing to stop
+    config, source = load_perception(VESSEL)
+    assert service.tracker.config == config.tracker_config() and service.source == source
+    assert service.base_dir == ROOT / "vessels"  # the calibration's folder, not the file
+    ahead = Detection(1.0, "lidar", None, math.atan2(2.0, 10.0), math.hypot(10.0, 2.0),
+                      10.0, 2.0, 0.5, 0.05)
+    service._slots["lidar"].detections, service._slots["lidar"].fresh = [ahead], True
+    stale = NavState(t_s=0.0, x_m=NAV.x_m, y_m=NAV.y_m, heading_rad=NAV.heading_rad)
+    assert service.tracks(stale) == []  # 1 s between the scan and the fix: too old
+    assert service.chain.placement_failures == 1 and not service._slots["lidar"].fresh
+    service._slots["lidar"].detections, service._slots["lidar"].fresh = [ahead], True
+    (track,) = service.tracks(NavState(t_s=1.05, x_m=NAV.x_m, y_m=NAV.y_m,
+                                       heading_rad=NAV.heading_rad))
+    assert math.hypot(track.x_m - BALL_LOCAL[0], track.y_m - BALL_LOCAL[1]) < 0.01
+    # nothing fresh: the tracker still ticks (its M-of-N and holds count control steps)
+    later = NavState(t_s=1.1, x_m=NAV.x_m, y_m=NAV.y_m, heading_rad=NAV.heading_rad)
+    assert [t.id for t in service.tracks(later)] == [track.id] and service.tracker.t_s == 1.1

@@ -4,6 +4,7 @@ fusion and tracker, on the sim clock, with burst dropouts; a short Task 3 closed
 from __future__ import annotations
 
 import math
+import shutil
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -13,6 +14,9 @@ import numpy as np
 import pytest
 
 from missionkit.guidance.state import NavState
+from missionkit.onboard.perception import PerceptionService
+from missionkit.perception.config import load_perception
+from missionkit.perception.tracking import TrackerConfig
 from missionkit.sim.params import load_vessel
 from missionkit.sim.perception.config import PerceptionSim
 from missionkit.sim.perception.models import SimPerceptionError, make_perception
@@ -107,6 +111,39 @@ def test_vessel_in_memory_uses_its_perception_file_or_says_what_is_missing() -> 
     with pytest.raises(SimPerceptionError, match=r"objects\[0\] \(id 7\).*'blue'"):
         make_perception(World(objects=blue, perception=PerceptionSim(mode="sensors")),
                         blue, vessel, str(VESSEL_FILE), 0)
+
+
+def _boat_with_tracker(tmp_path: Path, tracker_text: str) -> Path:
+    """A copy of the IIVC boat whose perception file adds a ``tracker:`` section."""
+    vessel = tmp_path / "boat.yaml"
+    shutil.copy(VESSEL_FILE, vessel)
+    (tmp_path / "perception").mkdir()
+    settings = (ROOT / "vessels" / "perception" / "iivc_catamaran.yaml").read_text()
+    (tmp_path / "perception" / "boat.yaml").write_text(settings + tracker_text,
+                                                        encoding="utf-8")
+    return vessel
+
+
+def test_sim_and_onboard_build_their_trackers_from_the_vessels_settings(tmp_path: Path) -> None:
+    vessel = _boat_with_tracker(
+        tmp_path, "  tracker:\n    hold_s: 9.0\n    confirm_hits: 2\n    gate_sigmas: 2.5\n")
+    boat = load_perception(vessel)[0].tracker_config()
+    assert (boat.hold_s, boat.confirm_hits, boat.gate_sigmas) == (9.0, 2, 2.5)
+    params = load_vessel(vessel)
+
+    def tracker_of(mode: str, **world: Any) -> TrackerConfig:
+        cfg = PerceptionSim(mode=mode, **world)  # type: ignore[arg-type]
+        model = make_perception(World(objects=AHEAD, perception=cfg), AHEAD, params,
+                                str(vessel), 0)
+        return model.tracker.config  # type: ignore[attr-defined, no-any-return]
+
+    onboard = PerceptionService(vessel)
+    assert onboard.tracker.config == boat
+    assert tracker_of("sensors") == boat and tracker_of("tracks") == boat
+    # A world's track_hold_s (a test-world knob) wins over the boat's hold, and only it.
+    held = replace(boat, hold_s=60.0)
+    assert tracker_of("sensors", track_hold_s=60.0) == held
+    assert tracker_of("tracks", track_hold_s=60.0) == held
 
 
 class _Frames(RunRecorder):

@@ -4,16 +4,20 @@ burst dropouts, the real tracker, and a Task 3 closed loop through it."""
 from __future__ import annotations
 
 import math
+import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from missionkit.perception.tracking import TrackerConfig
 from missionkit.sim.params import load_vessel
 from missionkit.sim.perception.config import PerceptionSim
 from missionkit.sim.perception.models import (
     BurstDropout,
     PerfectPerception,
+    SimPerceptionError,
     TrackLevelPerception,
     make_perception,
 )
@@ -165,6 +169,23 @@ def test_make_perception_modes() -> None:
     world = World(objects=BALLS, perception=PerceptionSim(mode="tracks"))
     tracks = make_perception(world, BALLS, vessel, None, 0)
     assert isinstance(tracks, TrackLevelPerception) and tracks.frames == {}
+
+
+def test_tracks_mode_takes_the_vessels_tracker_settings_or_the_defaults(tmp_path: Path
+                                                                         ) -> None:
+    vessel = load_vessel(ROOT / "vessels" / "iivc_catamaran.yaml")
+    world = World(objects=BALLS, perception=PerceptionSim(mode="tracks"))
+    stranger = replace(vessel, name="no_such_boat")  # no perception file: the defaults
+    model = make_perception(world, BALLS, stranger, None, 0)
+    assert isinstance(model, TrackLevelPerception) and model.tracker.config == TrackerConfig()
+    boat = tmp_path / "boat.yaml"
+    shutil.copy(ROOT / "vessels" / "otter.yaml", boat)
+    (tmp_path / "perception").mkdir()
+    (tmp_path / "perception" / "boat.yaml").write_text(
+        "perception:\n  tracker:\n    confirm_window: 2\n", encoding="utf-8")
+    with pytest.raises(SimPerceptionError, match=r"perception mode 'tracks': .*boat\.yaml:3:21: "
+                                                 r"error \[bad-value\] `confirm_window`"):
+        make_perception(world, BALLS, vessel, str(boat), 0)
 
 
 def _task3_world(**fields: object) -> World:

@@ -17,11 +17,13 @@ Three modes, from cheapest to most faithful:
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 if TYPE_CHECKING:
+    from missionkit.perception.config import PerceptionConfig
     from missionkit.perception.tracking import TrackerConfig
 
 __all__ = ["PerceptionSim"]
@@ -45,9 +47,10 @@ class PerceptionSim(BaseModel):
         camera_width_px: Rendered image width (``sensors``).
         camera_height_px: Rendered image height (``sensors``).
         track_hold_s: How long the tracker keeps a confirmed track without a detection
-            (``tracks`` and ``sensors``); None keeps the tracker's default (5 s). The
-            engine keys a rescued ball by its track id, so a ball that leaves the
-            range for longer than this comes back as a new ball (docs/sim-perception.md).
+            (``tracks`` and ``sensors``), over the vessel's ``tracker.hold_s``; None
+            keeps the vessel's (5 s by default). A test-world knob: every other tracker
+            setting is the vessel's (:meth:`tracker_config`). A ball that leaves the
+            range for longer than this comes back as a new track (docs/sim-perception.md).
 
     The dropout chain steps once per frame (``rate_hz`` in ``tracks``, the faster of
     ``camera_fps`` and ``lidar_hz`` in ``sensors``); a burst lasts at least one frame,
@@ -71,13 +74,23 @@ class PerceptionSim(BaseModel):
     camera_height_px: int = Field(720, ge=48, le=4096)
     track_hold_s: float | None = Field(None, ge=2.0, le=86400.0)
 
-    def tracker_config(self) -> TrackerConfig:
-        """The tracker's settings: the defaults, with ``track_hold_s`` if given."""
-        from missionkit.perception.tracking import TrackerConfig
+    def tracker_config(self, boat: PerceptionConfig | None = None) -> TrackerConfig:
+        """The simulated boat's tracker settings (``tracks`` and ``sensors`` modes).
 
+        The boat's own (the ``tracker:`` section of its perception file, as onboard),
+        with this world's ``track_hold_s``, when given, over their ``hold_s``: the
+        world's knob wins, every other field is the boat's.
+
+        Args:
+            boat: The vessel's perception settings, or None (no perception file for
+                the vessel): the tracker's defaults.
+        """
+        from missionkit.perception.config import PerceptionConfig
+
+        config = (boat or PerceptionConfig()).tracker_config()
         if self.track_hold_s is None:
-            return TrackerConfig()
-        return TrackerConfig(hold_s=self.track_hold_s)
+            return config
+        return replace(config, hold_s=self.track_hold_s)
 
     @property
     def frame_rate_hz(self) -> float:

@@ -24,6 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from missionkit.guidance.state import NavState
+from missionkit.perception.config import PerceptionConfig, PerceptionConfigError, load_perception
 from missionkit.perception.fusion import LocalDetection
 from missionkit.perception.tracking import Tracker
 from missionkit.perception.types import TrackedObject
@@ -110,15 +111,20 @@ class TrackLevelPerception:
     ``detect_probability``, displaced by N(0, ``position_sigma_m``) per axis and its
     colour swapped with ``colour_error_probability`` for another of the world's
     colours; a Poisson number (mean ``false_alarms_per_frame``) of spurious detections
-    falls uniformly in the disc of ``range_m``. They go to a default
-    :class:`~missionkit.perception.tracking.Tracker` as ``"fused"`` detections, one
-    update per frame at the frame's time; like the onboard loop, a call without a
-    frame updates it with nothing, so confirmation and holds count control ticks.
+    falls uniformly in the disc of ``range_m``. They go to a
+    :class:`~missionkit.perception.tracking.Tracker` with the vessel's tracker
+    settings (:meth:`PerceptionSim.tracker_config
+    <missionkit.sim.perception.config.PerceptionSim.tracker_config>`, as the
+    ``sensors`` mode and onboard) as ``"fused"`` detections, one update per frame at
+    the frame's time; like the onboard loop, a call without a frame updates it with
+    nothing, so confirmation and holds count control ticks.
 
     Args:
         objects: The run's balls.
         config: The world's ``perception`` section.
         seed: The run's seed.
+        boat: The vessel's perception settings (its ``tracker`` section), or None
+            when the vessel has no perception file: the tracker's defaults.
 
     Attributes:
         frames: Always empty (nothing is rendered).
@@ -129,7 +135,7 @@ class TrackLevelPerception:
     """
 
     def __init__(self, objects: Sequence[WorldObject], config: PerceptionSim,
-                 seed: int) -> None:
+                 seed: int, boat: PerceptionConfig | None = None) -> None:
         self.config = config
         self._balls = np.array([[o.x_m, o.y_m, o.size_m] for o in objects], float).reshape(-1, 3)
         self._ball_colours = [o.colour for o in objects]
@@ -139,7 +145,7 @@ class TrackLevelPerception:
         self.dropout = BurstDropout(config.dropout_fraction, config.dropout_burst_s,
                                     self._period_s,
                                     np.random.default_rng([seed, DROPOUT_SALT]))
-        self.tracker = Tracker(config.tracker_config())
+        self.tracker = Tracker(config.tracker_config(boat))
         self.frames: dict[str, Any] = {}
         self.last_detections: list[LocalDetection] = []
         self.n_frames = 0
@@ -191,7 +197,7 @@ class TrackLevelPerception:
         return out if out is not None else self.tracker.update([], t_s)
 
 
-def _perception_file(vessel: VesselParams, vessel_path: str | None) -> Path:
+def _perception_file(vessel: VesselParams, vessel_path: str | None) -> Path | None:
     """The file the vessel's perception settings come from (see :func:`make_perception`)."""
     if vessel_path is not None:
         return Path(vessel_path)
@@ -199,10 +205,17 @@ def _perception_file(vessel: VesselParams, vessel_path: str | None) -> Path:
         candidate = base / "vessels" / "perception" / f"{vessel.name}.yaml"
         if candidate.is_file():
             return candidate
-    raise SimPerceptionError(
-        f"perception mode 'sensors': vessel {vessel.name!r} was given in memory and "
-        f"vessels/perception/{vessel.name}.yaml does not exist; pass the vessel file "
-        "(its perception settings give the camera and lidar mounting)")
+    return None
+
+
+def _boat_settings(world: World, path: Path | None) -> PerceptionConfig | None:
+    """The vessel's perception settings for the ``tracks`` mode, None without a file."""
+    if path is None:
+        return None
+    try:
+        return load_perception(path)[0]
+    except PerceptionConfigError as exc:
+        raise SimPerceptionError(f"world {world.name}: perception mode 'tracks': {exc}") from None
 
 
 def make_perception(world: World, objects: Sequence[WorldObject], vessel: VesselParams,
@@ -216,23 +229,30 @@ def make_perception(world: World, objects: Sequence[WorldObject], vessel: Vessel
         vessel_path: The vessel file, whose perception settings ``sensors`` reads.
         seed: The run's seed (the model derives its own random streams from it).
 
-    For ``sensors`` the perception settings come from ``vessel_path``
+    For ``tracks`` and ``sensors`` the perception settings (the camera, the lidar and
+    the tracker of ``sensors``, the tracker of ``tracks``) come from ``vessel_path``
     (:func:`missionkit.perception.config.load_perception`); a vessel given in memory
     (``vessel_path`` None) uses ``vessels/perception/<vessel name>.yaml`` from the
-    working folder or the project's own.
+    working folder or the project's own. ``tracks`` without such a file uses the
+    tracker's defaults; ``sensors`` needs it.
 
     Raises:
-        SimPerceptionError: ``sensors`` without perception settings for the vessel, or with
-            settings or balls the synthetic sensors cannot use.
+        SimPerceptionError: ``sensors`` without perception settings for the vessel, bad
+            perception settings, or balls the synthetic sensors cannot use.
     """
     cfg = world.perception
     if cfg.mode == "perfect":
         return PerfectPerception(objects, cfg.range_m)
+    path = _perception_file(vessel, vessel_path)
     if cfg.mode == "tracks":
-        return TrackLevelPerception(objects, cfg, seed)
+        return TrackLevelPerception(objects, cfg, seed, _boat_settings(world, path))
     from missionkit.sim.perception.sensors import SensorPerception, SensorSetupError
 
-    path = _perception_file(vessel, vessel_path)
+    if path is None:
+        raise SimPerceptionError(
+            f"perception mode 'sensors': vessel {vessel.name!r} was given in memory and "
+            f"vessels/perception/{vessel.name}.yaml does not exist; pass the vessel file "
+            "(its perception settings give the camera and lidar mounting)")
     try:
         return SensorPerception(objects, cfg, path, seed)
     except SensorSetupError as exc:

@@ -10,11 +10,14 @@ vessel's perception settings (:func:`missionkit.perception.config.load_perceptio
 :class:`~missionkit.sim.render_lidar.SyntheticLidar`. Then the onboard path, as in
 :mod:`missionkit.onboard.perception`: the real
 :class:`~missionkit.perception.vision.BallDetector` and
-:class:`~missionkit.perception.lidar.LidarPipeline`, ``fuse(camera, lidar, [],
-FusionConfig())``, ``to_local(fused, nav)`` with the INS solution (not the truth)
-and :meth:`Tracker.update <missionkit.perception.tracking.Tracker.update>` at every
-tick. The frames of the world's dropout chain (:class:`BurstDropout`, one step per
-frame of the faster sensor) are lost for both sensors at once, and not rendered.
+:class:`~missionkit.perception.lidar.LidarPipeline`, and the onboard
+:class:`~missionkit.perception.chain.PerceptionChain` at every tick (fusion,
+placement with the INS solution, not the truth, and the tracker), built with the
+vessel's tracker settings and the world's ``track_hold_s`` over their hold
+(:meth:`PerceptionSim.tracker_config
+<missionkit.sim.perception.config.PerceptionSim.tracker_config>`). The frames of the
+world's dropout chain (:class:`BurstDropout`, one step per frame of the faster
+sensor) are lost for both sensors at once, and not rendered.
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ import numpy as np
 
 from missionkit.guidance.angles import wrap_pi
 from missionkit.guidance.state import NavState
-from missionkit.perception.config import PerceptionConfigError, load_perception
-from missionkit.perception.fusion import FusionConfig, FusionError, fuse, to_local
+from missionkit.perception.chain import PerceptionChain
+from missionkit.perception.config import PerceptionConfigError, load_perception, settings_folder
+from missionkit.perception.fusion import FusionConfig
 from missionkit.perception.lidar import LidarPipeline
 from missionkit.perception.tracking import Tracker
 from missionkit.perception.types import Detection, TrackedObject
@@ -71,7 +75,9 @@ class SensorPerception:
     Attributes:
         frames: Outputs of the last call: ``camera`` (BGR image, height x width x 3)
             and ``lidar`` (N x 3 points, sensor frame) for the frames made in it.
-        tracker: The tracker.
+        chain: Fusion, placement and tracker (the onboard chain).
+        tracker: The chain's tracker.
+        fusion: The chain's fusion settings.
         dropout: The dropout chain.
         last_camera: Camera detections of the last camera frame made.
         last_lidar: Lidar detections of the last scan made.
@@ -96,8 +102,7 @@ class SensorPerception:
                 raise SensorSetupError(
                     f"objects[{k}] (id {obj.id}): the synthetic camera cannot paint colour "
                     f"{obj.colour!r}; known: {', '.join(sorted(BALL_BGR))}")
-        folder = perception_path.parent
-        base = folder.parent if folder.name == "perception" else folder
+        base = settings_folder(perception_path)
         self.config = config
         camera = pcfg.camera.camera_model(base, (config.camera_width_px,
                                                  config.camera_height_px))
@@ -117,8 +122,7 @@ class SensorPerception:
         ))
         self.pipeline = LidarPipeline(lid)
         self._lidar_rng = np.random.default_rng([seed, DETECTION_SALT, 2])
-        self.fusion = FusionConfig()
-        self.tracker = Tracker(config.tracker_config())
+        self.chain = PerceptionChain(config.tracker_config(pcfg))
         self._cam_period_s = 1.0 / config.camera_fps
         self._lidar_period_s = 1.0 / config.lidar_hz
         self.dropout = BurstDropout(config.dropout_fraction, config.dropout_burst_s,
@@ -136,6 +140,16 @@ class SensorPerception:
         self.errors = {"camera": 0, "lidar": 0}
         self.timer = timer
         self.stage_s: dict[str, list[float]] = {name: [] for name in STAGES}
+
+    @property
+    def tracker(self) -> Tracker:
+        """The chain's tracker."""
+        return self.chain.tracker
+
+    @property
+    def fusion(self) -> FusionConfig:
+        """The chain's fusion settings."""
+        return self.chain.fusion
 
     def _due(self, t_s: float, camera: bool) -> bool:
         period = self._cam_period_s if camera else self._lidar_period_s
@@ -165,7 +179,7 @@ class SensorPerception:
         clock = self.timer
         if nav is None or not (camera_due or lidar_due) or self.dropout.lost(t_s):
             start = clock() if clock is not None else 0.0
-            out = self.tracker.update([], t_s)
+            out = self.chain.update([], [], [], nav, t_s)
             self._time("fusion_tracker", start)
             return out
         near = np.flatnonzero(
@@ -202,11 +216,6 @@ class SensorPerception:
                 _LOG.exception("lidar pipeline failed at t=%.1f s", t_s)
             self.last_lidar = lidar
             start = self._time("lidar_pipeline", start)
-        fused = fuse(camera, lidar, [], self.fusion)
-        try:
-            local = to_local(fused, nav, self.fusion)
-        except FusionError:  # the INS solution is too old for the frame (an INS dropout)
-            local = []
-        out = self.tracker.update(local, t_s)
+        out = self.chain.update(camera, lidar, [], nav, t_s)
         self._time("fusion_tracker", start)
         return out
