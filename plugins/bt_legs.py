@@ -2,7 +2,8 @@
 
 follow_path, follow_line and lawnmower share :class:`LegsBehaviour`: a plan kept
 in the world under a key made of its points, so a plan left and re-entered
-(Task 3's sweep after circling a ball) goes on from the leg it had reached.
+(Task 3's sweep after circling a ball) goes on from the leg it had reached: the
+control step hands guidance the plan's progress with the plan's request.
 """
 
 from __future__ import annotations
@@ -43,21 +44,20 @@ class LegsBehaviour(ActionBehaviour):
         pts = tuple(self.points())
         plan = self.world.plan(self.plan_key(pts), pts, self.first_numbered)
         if not getattr(self.params, "resume", True):
-            plan.leg_index, plan.done = 0, False
-            plan.reached = {0} if self.first_numbered == 0 else set()
+            plan.restart()
         self.plan = plan
         self.world.active_plan = plan
         self.req = self._request(plan)
         self.feedback_message = f"{len(pts)} waypoints, leg {plan.leg_index + 1}"
 
     def _request(self, plan: Plan) -> FollowLegs:
-        if isinstance(plan.request, FollowLegs) and self.world.last_request is plan.request:
-            return plan.request  # guidance is still on it: carry on without a restart
+        # No start_leg: guidance takes the plan up on the leg its progress stands at, and
+        # the same params give an equal request (S1 and S2 of Task 3 hand the same one,
+        # so guidance carries on without a restart).
         p = self.params
         corner = getattr(p, "corners", "none")
-        req = FollowLegs(
+        return FollowLegs(
             waypoints=plan.waypoints,
-            start_leg=min(plan.leg_index, len(plan.waypoints) - 2),
             victory_radius_m=self.param_or_default("victory_radius"),
             speed_mps=self.param_or_default("speed"),
             corner=corner,
@@ -65,8 +65,9 @@ class LegsBehaviour(ActionBehaviour):
             heading_tolerance_rad=getattr(p, "heading_tolerance", math.radians(10.0)),
             slow_before_corners=getattr(p, "slow_down", False),
         )
-        plan.request = req
-        return req
+
+    def retuned(self) -> None:
+        self.req = self._request(self.plan)  # the new cruise speed or victory radius
 
     def step(self) -> Status:
         self.world.active_plan = self.plan
@@ -112,6 +113,9 @@ class Goto(ActionBehaviour):
         self.req = ApproachPoint(
             t.x, t.y, self.param_or_default("speed"), self.params.arrive_radius
         )
+
+    def retuned(self) -> None:
+        self.start()
 
     def step(self) -> Status:
         nav = self.world.nav

@@ -42,12 +42,19 @@ class _TargetLegs(ActionBehaviour):
         self.world.lock(target)
         # Switch legs early by at most half the shortest leg, so a small circle is
         # not cut across its chords.
-        shortest = min(math.dist(a, b) for a, b in itertools.pairwise(self.plan.waypoints[1:]))
-        self.req = FollowLegs(
-            waypoints=self.plan.waypoints,
+        self.req = self._request(self.plan)
+
+    def _request(self, plan: Plan) -> FollowLegs:
+        shortest = min(math.dist(a, b) for a, b in itertools.pairwise(plan.waypoints[1:]))
+        return FollowLegs(
+            waypoints=plan.waypoints,
             victory_radius_m=min(self.param_or_default("victory_radius"), 0.5 * shortest),
             speed_mps=self.param_or_default("speed"),
         )
+
+    def retuned(self) -> None:
+        if self.plan is not None:
+            self.req = self._request(self.plan)
 
     def course(self) -> float:
         """The direction of the interrupted plan's leg, else the boat's heading."""
@@ -179,6 +186,9 @@ class Approach(ActionBehaviour):
 
     def start(self) -> None:
         self.req: ApproachPoint | None = None
+
+    def retuned(self) -> None:
+        self.req = None  # re-aim at the new cruise speed
 
     def step(self) -> Status:
         p, nav = self.params, self.world.nav

@@ -196,7 +196,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
         track,
         [(o.id, o.colour, o.x_m, o.y_m, o.size_m, o.role) for o in run.objects],
         [list(p) for p in run.paths],
-        [(t.t_s, t.source, t.dest, t.label) for t in run.transitions],
+        [(t.t_s, t.source, t.dest, t.trigger) for t in run.transitions],
     )
 
 

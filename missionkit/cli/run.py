@@ -24,14 +24,16 @@ def run(args: argparse.Namespace) -> int:
 
     from missionkit.engine.registry import Registry
     from missionkit.mission.diagnostics import format_text
-    from missionkit.mission.validate import validate_file
+    from missionkit.mission.load import MissionFileError, load_mission
     from missionkit.onboard.config import load_onboard
     from missionkit.onboard.runtime import OnboardRuntime, RunLog
+    from missionkit.sim.params import VesselError, load_vessel
 
     registry = Registry.discover()
-    result = validate_file(args.mission, registry)
-    if result.mission is None:
-        print(format_text(result.diagnostics, {result.path: result.lines}), file=sys.stderr)
+    try:
+        mission = load_mission(args.mission, registry)
+    except MissionFileError as exc:
+        print(exc, file=sys.stderr)
         print(f"missionkit run: {args.mission} has errors; not started", file=sys.stderr)
         return 1
     vessel = Path(args.vessel)
@@ -40,9 +42,15 @@ def run(args: argparse.Namespace) -> int:
         print(format_text(diags, {str(vessel): lines}), file=sys.stderr)
         print(f"missionkit run: {vessel} has errors; not started", file=sys.stderr)
         return 1
-    folder = Path(config.log_dir) / time.strftime(f"{result.mission.name}-%Y%m%d-%H%M%S")
+    try:  # the boat's model: the speed table and thrust balance the autopilot was tuned with
+        model = load_vessel(vessel)
+    except VesselError as exc:
+        model = None
+        print(f"missionkit run: warning: {vessel} has no usable vessel model ({exc}); the "
+              "autopilot runs without its speed table and thrust balance", file=sys.stderr)
+    folder = Path(config.log_dir) / time.strftime(f"{mission.name}-%Y%m%d-%H%M%S")
     runtime = OnboardRuntime(
-        result.mission, config, registry, log=RunLog(folder), vessel_path=vessel
+        mission, config, registry, log=RunLog(folder), vessel_path=vessel, vessel=model
     )
     done = threading.Event()
 
@@ -57,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"missionkit run: cannot start: {exc}", file=sys.stderr)
         runtime.stop()
         return 1
-    print(f"missionkit run: {result.mission.name} running; log in {folder}", flush=True)
+    print(f"missionkit run: {mission.name} running; log in {folder}", flush=True)
     done.wait(args.duration)
     runtime.stop()
     print("missionkit run: stopped (thrusters at zero)", flush=True)

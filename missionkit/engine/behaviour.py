@@ -7,6 +7,9 @@ in ``initialise()``, a non-blocking ``update()``):
 - ``start()``: the action begins (state entered); plan what is needed.
 - ``step() -> Status``: one tick; write a guidance request with ``self.request(...)``.
 - ``end(status)``: the action ends (finished, or its state left).
+- ``retuned()``: the mission's guidance defaults (cruise speed, victory radius) were
+  changed live by the operator; rebuild what was built from them (a request). The
+  plan's progress is kept by guidance, so a rebuilt request goes on from the same leg.
 
 The base class wraps each hook: an exception stops the boat (the engine hands a
 zero-thrust request), is recorded with the plugin's name and the state, and the
@@ -26,12 +29,12 @@ from py_trees.common import Access, Status
 from missionkit.guidance.requests import GuidanceRequest
 from missionkit.mission.model import GuidanceSpec
 
-from .world import World
+from .world import WorldModel
 
 #: Blackboard keys, declared once. Every behaviour reads `world` and writes
 #: `request`; the plugin's `needs` add write access to `plans` and `target`.
 KEYS: dict[str, str] = {
-    "world": "the World: navigation, tracks, statuses, plans, clock",
+    "world": "the world model: navigation, tracks, statuses, plans, clock",
     "request": "the guidance request of this tick",
     "plans": "plans with their progress, shared across states",
     "target": "the target track the state works on",
@@ -58,6 +61,8 @@ class ActionContext:
     guidance: GuidanceSpec
     report_fault: Callable[[ActionBehaviour, BaseException], None]
     state: str = ""
+    #: Bumped each time ``guidance`` is changed live (:meth:`Engine.set_guidance`).
+    revision: int = 0
 
 
 class ActionBehaviour(py_trees.behaviour.Behaviour):
@@ -90,8 +95,8 @@ class ActionBehaviour(py_trees.behaviour.Behaviour):
     # -- helpers for plugins ---------------------------------------------------------------
 
     @property
-    def world(self) -> World:
-        world: World = self.bb.world
+    def world(self) -> WorldModel:
+        world: WorldModel = self.bb.world
         return world
 
     def request(self, req: GuidanceRequest) -> None:
@@ -128,10 +133,14 @@ class ActionBehaviour(py_trees.behaviour.Behaviour):
     def end(self, new_status: Status) -> None:
         """The action ends with ``new_status`` (INVALID when its state was left)."""
 
+    def retuned(self) -> None:
+        """The mission's guidance defaults changed while the action runs (see above)."""
+
     # -- the py_trees lifecycle, guarded ------------------------------------------------
 
     def initialise(self) -> None:
         self._faulted = False
+        self._revision = self.ctx.revision
         self.feedback_message = ""
         self._guard(self.start)
         if not self.feedback_message:
@@ -142,6 +151,9 @@ class ActionBehaviour(py_trees.behaviour.Behaviour):
             return Status.FAILURE
         status: Status = Status.FAILURE
         try:
+            if self._revision != self.ctx.revision:
+                self._revision = self.ctx.revision
+                self.retuned()
             status = self.step()
         except Exception as exc:
             self._fault(exc)
@@ -154,6 +166,7 @@ class ActionBehaviour(py_trees.behaviour.Behaviour):
         self._guard(lambda: self.end(new_status))
 
     _faulted = False
+    _revision = 0
 
     def _guard(self, hook: Callable[[], None]) -> None:
         try:

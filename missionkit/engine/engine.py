@@ -11,12 +11,16 @@ One :meth:`Engine.tick` at the control rate does, in this order:
    one transition fires per tick;
 4. the active state's behaviour tree is ticked and its leaves write a guidance
    request; a plugin that raises stops the boat and sends the mission to its
-   fault state;
-5. the keep-clear filter bends the request around objects never to approach.
+   fault state.
 
-The caller hands the request to guidance and gives the autopilot's output back
-with :meth:`Engine.feedback`, which advances the plans' progress. No wall clock
-is read: time comes in with each tick, so the same inputs give the same trace.
+The engine decides what the mission asks for; it is one stage of the control step
+(:class:`missionkit.control.ControlStep`), which puts the operator's and the
+failsafes' overrides and the safety layer (keep-clear, geofence) between this
+request and guidance, and gives the autopilot's output back with
+:meth:`Engine.feedback`. Plans' progress along their legs is guidance's own record
+(:class:`~missionkit.guidance.path.LegProgress`), which the engine only reads. No
+wall clock is read: time comes in with each tick, so the same inputs give the same
+trace.
 """
 
 from __future__ import annotations
@@ -40,9 +44,9 @@ from missionkit.mission.geometry import point_in_polygon
 from missionkit.mission.model import Mission, Transition
 
 from .behaviour import ActionBehaviour, ActionContext, Fault, describe_exception
-from .keepclear import KeepClear, KeepClearRule
+from .trace import StateChange, TraceEntry
 from .tree import EngineError, SpecSource, build_tree, with_entry
-from .world import World
+from .world import WorldModel
 
 _STOP = Stop()
 _ids = itertools.count(1)
@@ -54,21 +58,6 @@ class _State(NestedState):
 
 class _Machine(HierarchicalMachine):
     state_cls = _State
-
-
-@dataclass(frozen=True, slots=True)
-class TraceEntry:
-    """One thing that happened, for the run's trace.
-
-    ``kind`` is one of enter, exit, transition, event, ignored, fault, pause,
-    resume, halt, swap, refused.
-    """
-
-    t_s: float
-    kind: str
-    state: str
-    detail: str = ""
-    to: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,9 +89,10 @@ class Engine:
         world: A world model to keep (a swap hands the old one on).
     """
 
-    def __init__(self, mission: Mission, registry: SpecSource, world: World | None = None) -> None:
+    def __init__(self, mission: Mission, registry: SpecSource,
+                 world: WorldModel | None = None) -> None:
         self.registry = registry
-        self.world = world or World()
+        self.world = world or WorldModel()
         self.namespace = f"/missionkit/engine{next(_ids)}"
         self._bb = py_trees.blackboard.Client(name="engine", namespace=self.namespace)
         for key in ("world", "request", "plans", "target"):
@@ -149,10 +139,7 @@ class Engine:
         self.candidates = {
             name: self._candidates(name) for name, s in mission.states.items() if not s.children
         }
-        self.keep_clear = KeepClear(
-            [KeepClearRule(k.colour, k.clearance) for k in mission.keep_clear]
-        )
-        self.world.zones = tuple((r.colour, r.clearance_m) for r in self.keep_clear.rules)
+        self.world.zones = tuple((k.colour, float(k.clearance)) for k in mission.keep_clear)
         self._machine = self._build_machine(mission)
         self._fence = (
             [p.as_tuple() for p in mission.limits.geofence] if mission.limits.geofence else None
@@ -301,6 +288,22 @@ class Engine:
             return SwapResult(False, result.diagnostics, f"{path} has {len(errors)} error(s)")
         return self.request_swap(result.mission)
 
+    def set_guidance(self, **fields: Any) -> None:
+        """Change the mission's guidance defaults live (``speed``, ``victory_radius``):
+        new plans use them, and running actions rebuild their requests at their next
+        tick (:meth:`ActionBehaviour.retuned`), on the legs their plans had reached."""
+        self.ctx.guidance = self.ctx.guidance.model_copy(update=fields)
+        self.ctx.revision += 1
+
+    def changes_since(self, index: int) -> tuple[StateChange, ...]:
+        """The state changes of ``self.trace[index:]``."""
+        out = []
+        for entry in self.trace[index:]:
+            change = entry.as_change()
+            if change is not None:
+                out.append(change)
+        return tuple(out)
+
     def request_swap(self, mission: Mission) -> SwapResult:
         """Replace the running mission at the next safe point (boat stopped, thrust zero).
 
@@ -377,8 +380,6 @@ class Engine:
             elif self.mission.fault is None:
                 self._halt(t_s, f"plugin `{fault.plugin}` raised in state `{fault.state}`")
             return TickResult(t_s, self.state, _STOP, fired, fault)
-        request = self.keep_clear.apply(request, w)
-        w.last_request = request
         return TickResult(t_s, self.state, request, fired)
 
     def _tick_tree(self) -> GuidanceRequest:
@@ -422,22 +423,9 @@ class Engine:
         return None
 
     def feedback(self, output: Any) -> None:
-        """Take the autopilot's output of this tick: plan progress and desired heading."""
-        w = self.world
-        w.desired_heading_rad = getattr(output, "desired_rad", None)
-        plan = w.active_plan
-        if plan is None or self.keep_clear.detouring or output.mode not in (
-            "follow", "corner_turn", "path_done"
-        ):
-            return
-        if output.leg_index is not None:
-            plan.leg_index = output.leg_index
-        for ev in output.events:
-            if ev.kind == "waypoint_reached" and ev.waypoint_index is not None:
-                plan.reached.add(ev.waypoint_index)
-            elif ev.kind == "path_done":
-                plan.done = True
-                plan.reached.add(len(plan.waypoints) - 1)
+        """Take the autopilot's output of this tick (the desired heading the
+        ``heading_error`` trigger reads)."""
+        self.world.desired_heading_rad = getattr(output, "desired_rad", None)
 
 
 class _Model:
@@ -453,4 +441,4 @@ def _forget_namespace(namespace: str) -> None:
         del storage[key]
 
 
-__all__ = ["Engine", "EngineError", "SwapResult", "TickResult", "TraceEntry"]
+__all__ = ["Engine", "EngineError", "StateChange", "SwapResult", "TickResult", "TraceEntry"]

@@ -7,20 +7,23 @@ approach - against every tracked object of a keep-clear colour. When that
 stretch passes closer than the clearance, the request is replaced by a detour:
 boat -> two points beside the object, at clearance + margin from it, one
 clearance before and one after it along the track -> the original target. Once
-the second point is passed the original request resumes on the leg the plan had
-reached.
+the second point is passed the original request resumes; guidance takes its plan up
+on the leg the plan had reached (the plan's progress is not advanced by a detour).
+
+The filter is one stage of the control step's safety layer
+(:mod:`missionkit.control.safety`): it bends every request, the state's plan or an
+override (a failsafe's return, the operator's pause) alike.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, GuidanceRequest, TurnInPlace
 
-from .world import TrackedObject, World
+from .world import TrackedObject, WorldModel
 
 XY = tuple[float, float]
 #: Two requests whose goals are closer than this are the same goal re-planned.
@@ -65,10 +68,8 @@ class KeepClear:
         self.reached_m = reached_m
         self.pivot_done_rad = math.radians(20.0)
         self._detour: _Detour | None = None
-        self._substitute: tuple[GuidanceRequest, GuidanceRequest] | None = None
         self.detours = 0
         self.pivots = 0
-        self._pivoted = False
         #: The bow's ray checked against the zones: this many seconds of travel, and
         #: at least ``ray_min_m``.
         self.ray_s = 2.5
@@ -80,38 +81,28 @@ class KeepClear:
     def detouring(self) -> bool:
         return self._detour is not None
 
-    def apply(self, request: GuidanceRequest, world: World) -> GuidanceRequest:
+    def apply(self, request: GuidanceRequest, world: WorldModel) -> GuidanceRequest:
         """The request to hand guidance this tick."""
-        # `original` is what the action handed; `request` what it stands for after an
-        # earlier detour (the same plan, resumed on a later leg). Detours and
-        # substitutes are keyed by the action's own request, which it keeps handing.
-        original = request
-        if self._substitute is not None:
-            if request is self._substitute[0] or request == self._substitute[0]:
-                request = self._substitute[1]
-            else:
-                self._substitute = None
         nav = world.nav
         if not self.rules or nav is None:
             return request
         boat = (nav.x_m, nav.y_m)
         det = self._detour
         if det is not None:
-            if not _same_intent(det.original, original, world):
+            if not _same_intent(det.original, request, world):
                 self._detour = None  # the action changed its mind; judge afresh
             elif math.dist(boat, det.point) < self.reached_m or (
                 math.dist(boat, det.exit_of[0]) >= det.exit_of[1] if det.exit_of
                 else _passed(boat, det)
             ):
                 self._detour = None
-                return self._resume(original, request, world)
+                return request
             elif self._new_on_the_way(det, boat, world):
                 # Another object lies on the way round: plan afresh from here, on the
                 # leg the plan has reached.
                 self._detour = None
-                request = self._resume(original, request, world)
             else:
-                det.original = original  # the same goal, re-planned on a newer fix
+                det.original = request  # the same goal, re-planned on a newer fix
                 if det.pivot is not None:
                     err = abs(math.remainder(det.pivot.heading_rad - nav.heading_rad,
                                              2 * math.pi))
@@ -124,14 +115,7 @@ class KeepClear:
             return request
         hit = self._first_conflict(boat, target, world)
         if hit is None:
-            turned = self._turning_into_zone(request, boat, target, world)
-            if turned is not request:
-                self._pivoted = True
-                return turned
-            if self._pivoted:  # the pivot is over: go on from the leg the plan reached
-                self._pivoted = False
-                return self._resume(original, request, world)
-            return request
+            return self._turning_into_zone(request, boat, target, world)
         obstacle, clearance = hit
         centre = (obstacle.x_m, obstacle.y_m)
         before, after = self._detour_points(boat, target, obstacle, clearance)
@@ -156,11 +140,11 @@ class KeepClear:
         near = math.dist(boat, (obstacle.x_m, obstacle.y_m)) < clearance + 2 * self.margin_m + 3
         if near and abs(math.remainder(heading - nav.heading_rad, 2 * math.pi)) > math.pi / 3:
             pivot = TurnInPlace(heading, self.pivot_done_rad, hold_surge=True)
-        self._detour = _Detour(original, obstacle.id, after, detour, pivot, world.t_s, exit_of)
+        self._detour = _Detour(request, obstacle.id, after, detour, pivot, world.t_s, exit_of)
         self.detours += 1
         return pivot or detour
 
-    def _new_on_the_way(self, det: _Detour, boat: XY, world: World) -> bool:
+    def _new_on_the_way(self, det: _Detour, boat: XY, world: WorldModel) -> bool:
         """Another object's zone lies on the way from the boat to the detour's end
         (seen since, or missed by a detour planned around one object only); judged at
         most every :attr:`replan_s`, so two objects cannot make it re-plan every tick."""
@@ -169,7 +153,7 @@ class KeepClear:
         return self._first_conflict(boat, det.point, world, skip=det.obstacle_id) is not None
 
     def _turning_into_zone(
-        self, request: GuidanceRequest, boat: XY, target: XY, world: World
+        self, request: GuidanceRequest, boat: XY, target: XY, world: WorldModel
     ) -> GuidanceRequest:
         """The way to the goal is clear but the bow points into a zone close ahead (the
         boat is turning toward the goal through it, say, after an orbit): turn on the
@@ -190,20 +174,8 @@ class KeepClear:
                 return TurnInPlace(bearing, self.pivot_done_rad, hold_surge=True)
         return request
 
-    def _resume(
-        self, original: GuidanceRequest, request: GuidanceRequest, world: World
-    ) -> GuidanceRequest:
-        plan = world.active_plan
-        if isinstance(request, FollowLegs) and plan is not None and not plan.done:
-            leg = min(plan.leg_index, len(request.waypoints) - 2)
-            if leg != request.start_leg:
-                resumed = dataclasses.replace(request, start_leg=leg)
-                self._substitute = (original, resumed)
-                return resumed
-        return request
-
     def _first_conflict(
-        self, boat: XY, target: XY, world: World, skip: int | None = None
+        self, boat: XY, target: XY, world: WorldModel, skip: int | None = None
     ) -> tuple[TrackedObject, float] | None:
         best: tuple[float, TrackedObject, float] | None = None
         for track, centre, clearance in self._zones(world, target, skip):
@@ -217,7 +189,7 @@ class KeepClear:
         return None if best is None else (best[1], best[2])
 
     def _zones(
-        self, world: World, target: XY, skip: int | None = None
+        self, world: WorldModel, target: XY, skip: int | None = None
     ) -> Iterator[tuple[TrackedObject, XY, float]]:
         """(object, centre, clearance) of every keep-clear zone to bend around: objects
         of a rule's colour, except ``skip`` and those whose zone holds the goal itself
@@ -255,7 +227,7 @@ class KeepClear:
         )
 
 
-def _target_point(request: GuidanceRequest, world: World) -> XY | None:
+def _target_point(request: GuidanceRequest, world: WorldModel) -> XY | None:
     if isinstance(request, ApproachPoint):
         return (request.x_m, request.y_m)
     if isinstance(request, FollowLegs):
@@ -268,7 +240,7 @@ def _target_point(request: GuidanceRequest, world: World) -> XY | None:
     return None
 
 
-def _same_intent(a: GuidanceRequest, b: GuidanceRequest, world: World) -> bool:
+def _same_intent(a: GuidanceRequest, b: GuidanceRequest, world: WorldModel) -> bool:
     """Whether two requests of an action aim at the same place (a re-plan on a newer fix
     of the same ball moves it by centimetres; a new goal moves it by metres)."""
     if a == b:

@@ -1,6 +1,6 @@
 """The world model: what the engine knows at a tick, and the trigger vocabulary's values.
 
-One :class:`World` per engine holds the navigation state, the tracked objects and
+One :class:`WorldModel` per engine holds the navigation state, the tracked objects and
 their statuses, the plans with their progress, and the mission clock. It is also
 the trigger context: each name of ``missionkit.mission.vocabulary.NAMES`` is an
 attribute and each function of ``FUNCTIONS`` a method, so compiled triggers read
@@ -15,6 +15,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from missionkit.guidance.angles import wrap_pi
+from missionkit.guidance.path import LegProgress
 from missionkit.guidance.state import NavState
 from missionkit.perception.types import TrackedObject
 
@@ -37,33 +38,48 @@ __all__ = [
     "SEEN_HOLD_S",
     "Plan",
     "TrackedObject",
-    "World",
+    "WorldModel",
 ]
 
 
-@dataclass
+@dataclass(eq=False)
 class Plan:
-    """A list of legs an action follows, with its progress, kept across state changes.
+    """A list of legs an action follows, kept across state changes with its progress.
 
     Attributes:
         key: Identity of the plan: actions with the same key share progress (S1 and
             S2 of Task 3 sweep the same lawn-mower path).
         waypoints: The legs' points in the local frame, as handed to guidance.
         first_numbered: Index in ``waypoints`` of the plan's waypoint 1 (`arrived(1)`).
-        leg_index: Active leg: from ``waypoints[leg_index]`` to ``waypoints[leg_index + 1]``.
-        reached: Indices of waypoints reached.
-        done: The last waypoint has been reached.
-        request: The guidance request last built for this plan (reused on re-entry
-            when guidance is still carrying it out, so nothing restarts).
+        progress: Active leg, waypoints reached, track errors: guidance's own record
+            (:class:`~missionkit.guidance.path.LegProgress`), which only guidance
+            advances; the control step hands it to the autopilot with the plan's
+            request.
     """
 
     key: object
     waypoints: tuple[tuple[float, float], ...]
     first_numbered: int = 0
-    leg_index: int = 0
-    reached: set[int] = field(default_factory=set)
-    done: bool = False
-    request: object = None
+    progress: LegProgress = field(default_factory=LegProgress)
+
+    @property
+    def leg_index(self) -> int:
+        """Active leg: from ``waypoints[leg_index]`` to ``waypoints[leg_index + 1]``."""
+        return self.progress.leg_index
+
+    @property
+    def reached(self) -> set[int]:
+        """Indices of the waypoints reached."""
+        return self.progress.reached
+
+    @property
+    def done(self) -> bool:
+        """The last waypoint has been reached."""
+        return self.progress.done
+
+    def restart(self) -> None:
+        """Start the plan over from its first leg (an action's ``resume: false``)."""
+        self.progress.restart(first_reached=self.first_numbered == 0)
 
     def arrived(self, n: int) -> bool:
         return (self.first_numbered + n - 1) in self.reached
@@ -81,7 +97,7 @@ class Plan:
         return math.atan2(y1 - y0, x1 - x0)
 
 
-class World:
+class WorldModel:
     """The blackboard's content and the trigger context.
 
     Balls do not move, but their track ids do: a tracker that loses sight of a ball for
@@ -110,7 +126,6 @@ class World:
         self.target_id: int | None = None
         self.target_last_detection_t_s: float = NAN
         self.desired_heading_rad: float | None = None
-        self.last_request: object = None
         self.state_entered_t_s = 0.0
         self.mission_started_t_s: float | None = None
         self.action_status = "running"
@@ -196,8 +211,7 @@ class World:
         plan = self.plans.get(key)
         if plan is None or plan.waypoints != waypoints:
             plan = Plan(key, waypoints, first_numbered)
-            if first_numbered == 0:
-                plan.reached.add(0)
+            plan.restart()
             self.plans[key] = plan
         return plan
 
@@ -253,25 +267,18 @@ class World:
 
     # -- the trigger vocabulary: names -----------------------------------------------------
 
-    def _track_errors(self) -> tuple[float, float]:
-        plan, nav = self.active_plan, self.nav
-        if plan is None or nav is None or plan.done:
-            return NAN, NAN
-        (x0, y0), (x1, y1) = plan.leg()
-        dx, dy = x1 - x0, y1 - y0
-        length = math.hypot(dx, dy)
-        ex, ey = nav.x_m - x0, nav.y_m - y0
-        along = (ex * dx + ey * dy) / length
-        cross = (-ex * dy + ey * dx) / length
-        return length - along, cross
-
     @property
     def y_e(self) -> float:
-        return abs(self._track_errors()[1])
+        """|cross-track error| of the active plan's leg, as guidance computed it at its
+        last step on the plan (NaN while guidance is not on the plan: a detour, say)."""
+        plan = self.active_plan
+        return NAN if plan is None or plan.done else abs(plan.progress.cross_m)
 
     @property
     def x_e(self) -> float:
-        return self._track_errors()[0]
+        """Distance still to go along the active leg, as guidance computed it."""
+        plan = self.active_plan
+        return NAN if plan is None or plan.done else plan.progress.to_go_m
 
     @property
     def d_ball(self) -> float:

@@ -12,12 +12,13 @@ dataclasses per step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
+from typing import Any
 
 from missionkit.guidance.angles import TWO_PI, wrap_pi
 from missionkit.guidance.config import AutopilotConfig
-from missionkit.guidance.errors import ControlError, RequestError
+from missionkit.guidance.errors import ControlError, RequestError, require_positive
 from missionkit.guidance.los import CourseLaw, CourseSmoother, make_course_law
 from missionkit.guidance.mixing import (
     CtrlCommand,
@@ -26,7 +27,7 @@ from missionkit.guidance.mixing import (
     thrust_balanced_speed,
     turn_in_place,
 )
-from missionkit.guidance.path import PathManager
+from missionkit.guidance.path import LegProgress, PathManager
 from missionkit.guidance.pid import HeadingPID, PIDGains
 from missionkit.guidance.requests import (
     ApproachPoint,
@@ -114,6 +115,7 @@ class Autopilot:
         )
         self.path: PathManager | None = None
         self._request: GuidanceRequest | None = None
+        self._progress: LegProgress | None = None
         self._finished = False
         self._holding = False
         self._pivot_dir = 0.0
@@ -121,8 +123,32 @@ class Autopilot:
     def reset(self) -> None:
         """Forget the current request and all controller states."""
         self._request = None
+        self._progress = None
         self.path = None
         self._reset_controllers()
+
+    def retune(self, **changes: Any) -> None:
+        """Change :class:`AutopilotConfig` fields in place, from the next step on.
+
+        The request, the path's progress and every controller's state are kept: a gain
+        changed mid-leg acts on the same leg, with the integral it had. The lookahead
+        and the PID gains apply at once; other fields apply to what is built from them
+        next (a new path manager, say).
+
+        Raises:
+            ControlError: A field name that does not exist, or a bad value.
+        """
+        try:
+            config = replace(self.config, **changes)
+        except TypeError as exc:
+            raise ControlError(f"Autopilot.retune: {exc}") from None
+        if config.los_law != self.config.los_law:
+            raise ControlError("Autopilot.retune: the LOS law cannot change mid-run")
+        self.config = config
+        self.law.lookahead_m = require_positive(
+            config.lookahead_m, "Autopilot.retune lookahead_m", ControlError
+        )
+        self.pid.gains = replace(self.pid.gains, kp=config.kp, ki=config.ki, kd=config.kd)
 
     def _reset_controllers(self) -> None:
         self.law.reset()
@@ -134,13 +160,14 @@ class Autopilot:
         self._holding = False
         self._pivot_dir = 0.0
 
-    def _start(self, request: GuidanceRequest) -> None:
+    def _start(self, request: GuidanceRequest, progress: LegProgress | None = None) -> None:
         if not isinstance(
             request, FollowLegs | HoldHeading | TurnInPlace | ApproachPoint | HoldPosition | Stop
         ):
             raise RequestError(f"Autopilot.step: unsupported request type {type(request).__name__}")
         self._reset_controllers()
         self._request = request
+        self._progress = progress
         self.path = None
         if isinstance(request, FollowLegs):
             c = self.config
@@ -149,9 +176,11 @@ class Autopilot:
                 max_lateral_accel_mps2=c.max_lateral_accel_mps2,
                 slowdown_distance_m=c.corner_slowdown_m,
                 min_corner_speed_mps=c.min_corner_speed_mps,
+                progress=progress,
             )
 
-    def step(self, nav: NavState, request: GuidanceRequest, dt_s: float) -> AutopilotOutput:
+    def step(self, nav: NavState, request: GuidanceRequest, dt_s: float,
+             progress: LegProgress | None = None) -> AutopilotOutput:
         """Compute the command for one tick.
 
         Args:
@@ -159,6 +188,9 @@ class Autopilot:
             request: The request to carry out; an equal request continues, a different
                 one starts over.
             dt_s: Time since the previous step, seconds (>= 0).
+            progress: For :class:`FollowLegs`, the progress along its legs to take up
+                and advance (a plan's); the leg it is on wins over ``start_leg``. A
+                request handed with another progress than the last step's starts over.
 
         Returns:
             The :class:`AutopilotOutput`.
@@ -183,8 +215,10 @@ class Autopilot:
             and math.isfinite(nav.course_rad)
         ):
             raise ControlError(f"Autopilot.step: navigation state has a non-finite field: {nav}")
-        if request is not self._request and request != self._request:
-            self._start(request)
+        if progress is not self._progress or (
+            request is not self._request and request != self._request
+        ):
+            self._start(request, progress)
         if isinstance(request, FollowLegs):
             return self._follow(nav, dt_s)
         if isinstance(request, HoldHeading):
@@ -196,6 +230,12 @@ class Autopilot:
         if isinstance(request, HoldPosition):
             return self._hold_position(nav, request, dt_s)
         return AutopilotOutput(self._zero(), "stop", None, 0.0)
+
+    def stop_command(self) -> CtrlCommand | DiffCommand:
+        """Zero thrust in this autopilot's output form (/Ctrl, or /Diff with ``"diff"``)."""
+        if self.config.output == "diff":
+            return DiffCommand(0.0, 0.0, self.config.priority)
+        return CtrlCommand(0.0, 0.0, self.config.priority)
 
     # -- building blocks --------------------------------------------------------------
 

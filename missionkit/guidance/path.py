@@ -15,13 +15,18 @@ Corner slow-down (optional): before a corner of turn angle theta the speed is ra
 from the cruise speed down to ``v_c = sqrt(a_max r)`` with ``r = overshoot / (1 - cos
 theta)`` over ``slowdown_distance_m`` before the switching point (floor at
 ``min_corner_speed_mps``).
+
+Progress along the legs (active leg, phase, waypoints reached, the last track errors)
+lives in a :class:`LegProgress` the manager is handed, not in the manager: a mission's
+plan keeps one for its whole life, so a guidance that is rebuilt (a live retune), or
+that follows a detour for a while, takes the plan up again exactly where it was.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from missionkit.guidance.angles import wrap_pi
@@ -34,6 +39,47 @@ from missionkit.guidance.requests import CornerStrategy, FollowLegs
 from missionkit.guidance.track import Leg, TrackErrors
 
 PathPhase = Literal["track", "turn", "done"]
+_NAN = math.nan
+
+
+@dataclass(eq=False)
+class LegProgress:
+    """How far a boat has got along a list of legs: the one record of it.
+
+    Only :class:`PathManager` advances it; everything else (the mission's triggers,
+    the ground station's current waypoint, plots) reads it.
+
+    Attributes:
+        leg_index: Active leg, from waypoint ``leg_index`` to ``leg_index + 1``.
+        phase: ``"track"``, ``"turn"`` (pivoting at a corner) or ``"done"``.
+        reached: Indices of the waypoints reached.
+        cross_m: Cross-track error y_e of the active leg at guidance's last update,
+            positive to starboard; NaN when unknown (guidance is not on these legs).
+        to_go_m: Distance still to go along the active leg (the paper's x_e) at that
+            update; NaN when unknown.
+    """
+
+    leg_index: int = 0
+    phase: PathPhase = "track"
+    reached: set[int] = field(default_factory=set)
+    cross_m: float = _NAN
+    to_go_m: float = _NAN
+
+    @property
+    def done(self) -> bool:
+        """The final waypoint has been reached."""
+        return self.phase == "done"
+
+    def restart(self, first_reached: bool = True) -> None:
+        """Back to the first leg, nothing reached (but waypoint 0 if ``first_reached``)."""
+        self.leg_index = 0
+        self.phase = "track"
+        self.reached = {0} if first_reached else set()
+        self.forget_errors()
+
+    def forget_errors(self) -> None:
+        """The track errors are unknown (guidance is not following these legs now)."""
+        self.cross_m = self.to_go_m = _NAN
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,7 +142,9 @@ class PathManager:
         switch_distance_m: Distance to go at which a waypoint is reached.
         corner: ``"none"`` or ``"turn_in_place"``.
         heading_tolerance_rad: Pivot until within this of the next leg.
-        start_leg: Leg to start on.
+        start_leg: Leg to start on (ignored when ``progress`` is given).
+        progress: The progress to advance (a plan's, kept across managers); a new one
+            starting on ``start_leg`` if None.
         slow_before_corners: Enable the corner slow-down.
         corner_overshoot_m: Accepted overshoot for the slow-down radius.
         max_lateral_accel_mps2: a_max of the slow-down.
@@ -121,6 +169,7 @@ class PathManager:
         max_lateral_accel_mps2: float = 0.5,
         slowdown_distance_m: float = 10.0,
         min_corner_speed_mps: float = 0.3,
+        progress: LegProgress | None = None,
     ) -> None:
         if len(waypoints) < 2:
             raise TrackError(f"PathManager needs at least 2 waypoints, got {len(waypoints)}")
@@ -164,9 +213,26 @@ class PathManager:
             else:
                 limits.append(math.inf)
         self.corner_limits_mps: tuple[float, ...] = tuple(limits)
-        self.leg_index = 0
-        self.phase: PathPhase = "track"
-        self.resume(start_leg)
+        if progress is None:
+            self.progress = LegProgress()
+            self.resume(start_leg)
+        else:
+            if not 0 <= progress.leg_index < len(self.legs):
+                raise TrackError(
+                    f"PathManager: the progress is on leg {progress.leg_index}, but there are "
+                    f"{len(self.legs)} legs"
+                )
+            self.progress = progress
+
+    @property
+    def leg_index(self) -> int:
+        """Active leg (the progress's)."""
+        return self.progress.leg_index
+
+    @property
+    def phase(self) -> PathPhase:
+        """Active phase (the progress's)."""
+        return self.progress.phase
 
     @classmethod
     def from_request(
@@ -176,8 +242,10 @@ class PathManager:
         max_lateral_accel_mps2: float = 0.5,
         slowdown_distance_m: float = 10.0,
         min_corner_speed_mps: float = 0.3,
+        progress: LegProgress | None = None,
     ) -> PathManager:
-        """Build the manager for a :class:`FollowLegs` request (vessel limits as keywords)."""
+        """Build the manager for a :class:`FollowLegs` request (vessel limits as keywords),
+        advancing ``progress`` if given."""
         return cls(
             request.waypoints,
             speed_mps=request.speed_mps,
@@ -190,6 +258,7 @@ class PathManager:
             max_lateral_accel_mps2=max_lateral_accel_mps2,
             slowdown_distance_m=slowdown_distance_m,
             min_corner_speed_mps=min_corner_speed_mps,
+            progress=progress,
         )
 
     @property
@@ -213,8 +282,8 @@ class PathManager:
                 f"PathManager.resume: leg index must be in [0, {len(self.legs) - 1}], "
                 f"got {leg_index!r}"
             )
-        self.leg_index = leg_index
-        self.phase = "track"
+        self.progress.leg_index = leg_index
+        self.progress.phase = "track"
 
     def _speed(self, errors: TrackErrors) -> float:
         cruise = self.speed_mps
@@ -233,6 +302,8 @@ class PathManager:
     def update(self, x_m: float, y_m: float, heading_rad: float) -> PathStatus:
         """Advance the leg logic for the boat at (x_m, y_m) with ``heading_rad``.
 
+        The progress records the waypoint reached and the track errors of the update.
+
         Args:
             x_m: North position.
             y_m: East position.
@@ -241,7 +312,16 @@ class PathManager:
         Returns:
             The :class:`PathStatus` of this update.
         """
-        k = self.leg_index
+        st = self._update(x_m, y_m, heading_rad)
+        progress = self.progress
+        progress.cross_m, progress.to_go_m = st.cross_m, st.to_go_m
+        if st.waypoint_reached is not None:
+            progress.reached.add(st.waypoint_reached)
+        return st
+
+    def _update(self, x_m: float, y_m: float, heading_rad: float) -> PathStatus:
+        progress = self.progress
+        k = progress.leg_index
         leg = self.legs[k]
         errors = leg.errors(x_m, y_m)
         if self.phase == "done":
@@ -270,8 +350,8 @@ class PathManager:
                     0.0,
                 )
             k += 1
-            self.leg_index = k
-            self.phase = "track"
+            progress.leg_index = k
+            progress.phase = "track"
             errors = self.legs[k].errors(x_m, y_m)
             return PathStatus(
                 k,
@@ -297,7 +377,7 @@ class PathManager:
             )
         reached = k + 1
         if reached == len(self.legs):
-            self.phase = "done"
+            progress.phase = "done"
             return PathStatus(
                 k,
                 "done",
@@ -313,7 +393,7 @@ class PathManager:
         if self.corner == "turn_in_place":
             target = self.legs[reached].path_rad
             if abs(wrap_pi(heading_rad - target)) >= self.heading_tolerance_rad:
-                self.phase = "turn"
+                progress.phase = "turn"
                 return PathStatus(
                     k,
                     "turn",
@@ -326,7 +406,7 @@ class PathManager:
                     waypoint_reached=reached,
                     turn_started=True,
                 )
-        self.leg_index = reached
+        progress.leg_index = reached
         errors = self.legs[reached].errors(x_m, y_m)
         return PathStatus(
             reached,

@@ -29,7 +29,7 @@ from missionkit.guidance.state import NavState
 from missionkit.plain import plain
 
 if TYPE_CHECKING:
-    from missionkit.engine.world import World
+    from missionkit.engine.world import WorldModel
     from missionkit.guidance.frame import LocalFrame
     from missionkit.perception.types import TrackedObject
 
@@ -275,8 +275,8 @@ class LiveView:
 
     # -- publishing --------------------------------------------------------------------
 
-    def publish(self, t_s: float, nav: NavState, world: World, request: object, command: object,
-                state: str, *, output: object = None) -> bool:
+    def publish(self, t_s: float, nav: NavState, world: WorldModel, request: object,
+                command: object, state: str, *, output: object = None) -> bool:
         """Publish one control step; never raises (failures are counted and logged).
 
         Args:
@@ -302,7 +302,7 @@ class LiveView:
                              self._last_error, exc_info=self._errors == 1)
             return False
 
-    def _publish(self, t_s: float, nav: NavState, world: World, step: tuple[Any, ...]) -> bool:
+    def _publish(self, t_s: float, nav: NavState, world: WorldModel, step: tuple[Any, ...]) -> bool:
         request, command, state, output = step
         chans = self._channels
         if self._server is None:
@@ -405,7 +405,7 @@ def _replace_all(stamp: Any, entities: list[Any]) -> Any:
     return SceneUpdate(deletions=[everything], entities=entities)
 
 
-def _plan_scene(stamp: Any, world: World) -> Any:
+def _plan_scene(stamp: Any, world: WorldModel) -> Any:
     from foxglove.messages import LinePrimitive, Point3, SceneEntity, SpherePrimitive
 
     plan = world.active_plan
@@ -426,7 +426,7 @@ def _plan_scene(stamp: Any, world: World) -> Any:
     return _replace_all(stamp, [entity])
 
 
-def _tracks_scene(stamp: Any, world: World) -> Any:
+def _tracks_scene(stamp: Any, world: WorldModel) -> Any:
     from foxglove.messages import SceneEntity, SpherePrimitive, TextPrimitive
 
     entities = []
@@ -443,7 +443,7 @@ def _tracks_scene(stamp: Any, world: World) -> Any:
     return _replace_all(stamp, entities)
 
 
-def _track_label(track: TrackedObject, world: World) -> str:
+def _track_label(track: TrackedObject, world: WorldModel) -> str:
     parts = [f"#{track.id}", track.colour or "?"]
     status = world.status.get(track.id)
     if status:

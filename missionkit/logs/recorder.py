@@ -42,9 +42,10 @@ from missionkit.plain import plain
 from missionkit.simrun.run import CONTROL_DT_S, RunRecorder, TickRecord
 
 if TYPE_CHECKING:
+    from missionkit.engine.trace import StateChange
     from missionkit.mission.model import Mission
     from missionkit.perception.types import TrackedObject
-    from missionkit.simrun.run import SimRun, Transition
+    from missionkit.simrun.run import SimRun
 
 __all__ = [
     "ATTACHMENT_MISSION",
@@ -630,13 +631,13 @@ class McapRecorder(RunRecorder):
                                                        strict=True):
             log(_pb_location_fix(stamp, _BASE_LINK, la, lo, alt, heading % tau), ns, None)
 
-    def _log_transition(self, tr: Transition) -> None:
+    def _log_transition(self, tr: StateChange) -> None:
         from foxglove.messages import Log, LogLevel, Timestamp
 
         ns = time_ns(tr.t_s)
         self._ch["/log"].log(Log(
             timestamp=Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000),
-            level=LogLevel.Info, message=f"{tr.source} -> {tr.dest} ({tr.label})",
+            level=LogLevel.Info, message=f"{tr.source} -> {tr.dest} ({tr.trigger})",
             name="missionkit.engine"), log_time=ns)
 
     def _scene(self, record: TickRecord, t_s: float, ns: int) -> None:

@@ -4,14 +4,14 @@
     result.first            # the first tick whose decisions differ, or None
     result.differing_ticks  # how many ticks differ
 
-The engine and the autopilot are built from the log's attached mission and vessel
-files (or ``mission=``), exactly as :func:`~missionkit.simrun.run.run_simulation`
-builds them, and fed each recorded tick's INS solution and tracks in order (``start``
-at t = 0, the engine ticked only on ticks with a solution, the autopilot stepped
-``control_dt_s``). Each tick's decisions are compared with the recording: the active
-state, the guidance request (type and every field) and the autopilot output (mode,
-command, desired course and speed, leg, cross-track, distance to go, events), exactly
-or within ``tolerance``.
+The control step (:class:`~missionkit.control.ControlStep`: engine, safety layer,
+autopilot) is built from the log's attached mission and vessel files (or
+``mission=``), exactly as :func:`~missionkit.simrun.run.run_simulation` builds it, and
+fed each recorded tick's INS solution and tracks in order (``start`` at t = 0, a tick
+without a solution decides nothing, each step ``control_dt_s`` long). Each tick's
+decisions are compared with the recording: the active state, the guidance request
+(type and every field) and the autopilot output (mode, command, desired course and
+speed, leg, cross-track, distance to go, events), exactly or within ``tolerance``.
 
 ``overrides`` (``NAME=VALUE``) edit the mission text before it is validated: a bare
 ``NAME`` is a ``params:`` entry (``engage=8 m``), a dotted one a path of mapping keys
@@ -324,11 +324,10 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
         ReplayError: The log cannot be read or is not a simulated run's, the mission
             cannot be loaded, or the engine or autopilot failed during the replay.
     """
-    from missionkit.engine.engine import Engine
+    from missionkit.control import ControlSetupError, ControlStep
     from missionkit.engine.registry import Registry
     from missionkit.engine.tree import EngineError
     from missionkit.guidance.errors import GuidanceError
-    from missionkit.simrun.setup import SimRunError, autopilot_for_vessel
 
     if not (tolerance >= 0.0 and math.isfinite(tolerance)):
         raise ReplayError(f"tolerance must be finite and >= 0, got {tolerance!r}")
@@ -344,34 +343,25 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
     registry = registry or Registry.discover()
     m, vessel = _load(log, mission, parsed, registry)
     try:
-        engine = Engine(m, registry)
-        autopilot = autopilot_for_vessel(m, vessel, info.get("autopilot_overrides") or None)
-    except (EngineError, SimRunError) as exc:
+        control = ControlStep.for_mission(m, registry, vessel,
+                                          overrides=info.get("autopilot_overrides") or None)
+    except (EngineError, ControlSetupError) as exc:
         raise ReplayError(f"mission {m.name}: cannot be replayed: {exc}") from None
     dt_s = float(info.get("control_dt_s", 0.1))
-    world = engine.world
-    engine.send("start")
+    engine = control.engine
+    control.send("start")
     differing = 0
     last_request: object = object()
     request_json = "null"
     first: Difference | None = None
     listed: list[Difference] = []
     for tick in ticks:
-        nav = tick.nav
         try:
-            if nav is not None:
-                world.update_nav(nav)
-            world.update_tracks(tick.tracks)
-            if nav is None:
-                res, out = None, None
-            else:
-                res = engine.tick(tick.t_s)
-                out = autopilot.step(nav, res.request, dt_s)
-                engine.feedback(out)
+            res = control.step(tick.t_s, tick.nav, tick.tracks, dt_s)
         except (GuidanceError, EngineError) as exc:
             raise ReplayError(f"tick {tick.index} (t={tick.t_s:.3f} s): the replay failed in "
                               f"state {engine.state}: {type(exc).__name__}: {exc}") from None
-        request = res.request if res is not None else None
+        request, out = res.request, res.output
         if request is not last_request:  # the engine hands the same request on
             last_request, request_json = request, encode_request(request)
         output = json.loads(encode_output(tick.index, out, request_json))

@@ -8,8 +8,10 @@ one-slot mailbox, never a growing queue:
   at once);
 - ground station: the MAVLink link's thread answers the operator and queues
   commands (arm, start, pause, resume, abort, return) for the control step;
-- control: the engine tick, guidance and the command to the low-level
-  controller over MQTT; a watchdog runs it at the control period when fixes stop.
+  parameter changes are staged on the control step and apply at its next tick;
+- control: the :class:`~missionkit.control.ControlStep` (engine, override, safety
+  layer, autopilot) on the wall clock, and its command to the low-level controller
+  over MQTT; a watchdog runs it at the control period when fixes stop.
 
 Failsafes: navigation older than ``nav_timeout_s`` -> zero thrust and a
 STATUSTEXT until it is fresh again; broker lost -> the link reconnects and
@@ -17,12 +19,13 @@ commands resume only with fresh navigation; ground station lost -> the
 configured action; low battery -> the configured action; the operator takes
 over with the remote control -> no command is sent and the runtime says so;
 any exception -> zero thrust, logged, reported; shutdown sends a stop first.
-Thrusters stay at zero while the boat is disarmed.
+Failsafe actions (hold, return, stop) are overrides of the control step, so they
+obey the same keep-clear zones and geofence as the mission's own plans. Thrusters
+stay at zero while the boat is disarmed.
 """
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import threading
@@ -32,13 +35,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from missionkit.engine.engine import Engine, TickResult
+from missionkit.control import PARAMS, ControlStep, StepResult, Tuning
 from missionkit.engine.registry import Registry
-from missionkit.guidance.autopilot import Autopilot, AutopilotOutput
-from missionkit.guidance.config import AutopilotConfig
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.mixing import CtrlCommand, DiffCommand
-from missionkit.guidance.requests import ApproachPoint, GuidanceRequest, HoldPosition, Stop
+from missionkit.guidance.requests import ApproachPoint, HoldPosition, Stop
 from missionkit.guidance.state import NavState
 from missionkit.links.ins_nav import fix_to_nav_state
 from missionkit.links.ins_tcp import InsTcpClient
@@ -47,79 +48,14 @@ from missionkit.links.mavlink_gcs import MavlinkGcsLink
 from missionkit.links.mavlink_types import GcsCommand, MavlinkGcsConfig, ParamSpec, VehicleStatus
 from missionkit.links.mqtt_link import MqttLink
 from missionkit.mission.model import Mission
-from missionkit.onboard.config import OnboardConfig
+from missionkit.sim.params import VesselParams
+
+from .config import OnboardConfig
+from .log import RunLog
+
+__all__ = ["OnboardRuntime", "RunLog"]
 
 _LOG = logging.getLogger("missionkit.run")
-_ZERO_CTRL = CtrlCommand(0.0, 0.0)
-_ZERO_DIFF = DiffCommand(0.0, 0.0)
-
-#: The live-tunable parameters the ground station sees (the set never changes).
-PARAMS: dict[str, tuple[str, float, float, str]] = {
-    "LOS_LOOKAHEAD": ("lookahead_m", 0.5, 50.0, "LOS lookahead Delta, m"),
-    "PID_KP": ("kp", 0.0, 10.0, "heading PID proportional gain, per rad"),
-    "PID_KI": ("ki", 0.0, 5.0, "heading PID integral gain"),
-    "PID_KD": ("kd", 0.0, 10.0, "heading PID derivative gain"),
-    "CRUISE_SPEED": ("cruise_mps", 0.0, 5.0, "cruise speed, m/s"),
-    "WP_RADIUS": ("victory_radius_m", 0.5, 50.0, "victory radius, m"),
-}
-
-
-class RunLog:
-    """Every input and output of a run with its time, one JSON object a line.
-
-    With ``mcap`` (the default) every record also goes to ``run.mcap`` beside
-    ``log.jsonl`` (:mod:`missionkit.logs.onboard`), with the INS solutions
-    (:meth:`nav`) and the raw link traffic (:meth:`traffic`) the JSONL log leaves out;
-    without foxglove-sdk the run goes on with the JSONL log alone (a warning says so).
-    """
-
-    def __init__(self, folder: Path, mcap: bool = True) -> None:
-        folder.mkdir(parents=True, exist_ok=True)
-        self.folder = folder
-        self._fh = (folder / "log.jsonl").open("a", encoding="utf-8", buffering=1 << 16)
-        self._lock = threading.Lock()
-        self.mcap: Any = None
-        if mcap:
-            from missionkit.logs.onboard import OnboardMcapSink
-            from missionkit.logs.recorder import McapLogError
-
-            try:
-                self.mcap = OnboardMcapSink(folder / "run.mcap")
-            except McapLogError as exc:
-                _LOG.warning("no MCAP log: %s", exc)
-
-    def start(self, frame: LocalFrame | None, **description: Any) -> None:
-        """The mission's frame (for the MCAP fixes) and what runs (mission, vessel)."""
-        if self.mcap is not None:
-            self.mcap.start(frame, description)
-
-    def write(self, t_s: float, kind: str, **data: Any) -> None:
-        line = json.dumps({"t_s": round(t_s, 4), "kind": kind, **data}, default=str)
-        with self._lock:
-            self._fh.write(line + "\n")
-        if self.mcap is not None:
-            self.mcap.record(t_s, kind, data)
-
-    def nav(self, t_s: float, nav: NavState) -> None:
-        """An INS solution (MCAP only: the JSONL log has the raw NMEA it came from)."""
-        if self.mcap is not None:
-            self.mcap.nav(t_s, nav)
-
-    def traffic(self, t_s: float, link: str, direction: str, name: str, payload: bytes,
-                fields: dict[str, Any] | None = None) -> None:
-        """Raw bytes a link sent or received (MCAP only)."""
-        if self.mcap is not None:
-            self.mcap.traffic(t_s, link, direction, name, payload, fields)
-
-    def flush(self) -> None:
-        with self._lock:
-            self._fh.flush()
-
-    def close(self) -> None:
-        with self._lock:
-            self._fh.close()
-        if self.mcap is not None:
-            self.mcap.close()
 
 
 class OnboardRuntime:
@@ -131,6 +67,9 @@ class OnboardRuntime:
         registry: Installed plugins.
         clock: Wall clock in seconds (injected for tests).
         log: Where inputs and outputs go (None: not logged).
+        vessel_path: The vessel file (its perception settings, for the sensors).
+        vessel: The vessel's model, whose speed table and thrust balance the autopilot
+            uses as in simulation (None: the autopilot's defaults).
     """
 
     def __init__(
@@ -141,27 +80,16 @@ class OnboardRuntime:
         clock: Callable[[], float] = time.monotonic,
         log: RunLog | None = None,
         vessel_path: Path | None = None,
+        vessel: VesselParams | None = None,
     ) -> None:
         self.config = config
         self.clock = clock
         self.log = log
-        self.engine = Engine(mission, registry)
         self.frame = LocalFrame(mission.origin.lat, mission.origin.lon, mission.origin.alt)
-        g = mission.guidance
-        from_mission = {
-            "lookahead_m": g.lookahead,
-            "kp": g.kp,
-            "ki": g.ki,
-            "kd": g.kd,
-            "cruise_mps": g.speed,
-            "victory_radius_m": g.victory_radius,
-        }
-        self.tuning: dict[str, float] = {
-            k: (v if v is not None else from_mission[k])
-            for k, v in config.tuning.model_dump().items()
-        }
-        self.autopilot = self._autopilot()
-        self._apply_guidance_defaults()
+        tuning = Tuning.of_mission(mission, **config.tuning.model_dump())
+        self.control = ControlStep.for_mission(mission, registry, vessel, tuning=tuning,
+                                               output=config.output)
+        self.engine = self.control.engine
         self.armed = not config.require_arming
         self.t0 = clock()
         self._nav: NavState | None = None
@@ -173,7 +101,6 @@ class OnboardRuntime:
         self._lock = threading.Lock()
         self._last_t: float | None = None
         self._failsafe = ""
-        self._override: GuidanceRequest | None = None
         self._home: tuple[float, float] | None = None
         self._operator = False
         self._reached_sent: set[int] = set()
@@ -200,35 +127,26 @@ class OnboardRuntime:
 
     # -- set-up ------------------------------------------------------------------------
 
-    def _autopilot(self) -> Autopilot:
-        g = self.engine.mission.guidance
-        t = self.tuning
-        return Autopilot(
-            AutopilotConfig(
-                lookahead_m=t["lookahead_m"],
-                kp=t["kp"],
-                ki=t["ki"],
-                kd=t["kd"],
-                los_law=g.law,
-                feedback=g.feedback,
-                output="diff" if self.config.output == "diff" else "ctrl",
-            )
-        )
+    @property
+    def autopilot(self) -> Any:
+        """The control step's autopilot."""
+        return self.control.autopilot
 
-    def _apply_guidance_defaults(self) -> None:
-        ctx = self.engine.ctx
-        ctx.guidance = ctx.guidance.model_copy(
-            update={
-                "speed": self.tuning["cruise_mps"],
-                "victory_radius": self.tuning["victory_radius_m"],
-            }
-        )
+    @property
+    def tuning(self) -> dict[str, float]:
+        """The live-tunable values in force (after the last control step)."""
+        return self.control.tuning.as_dict()
+
+    @property
+    def _override(self) -> Any:
+        return self.control._override
 
     def _gcs_config(self, mission: Mission) -> MavlinkGcsConfig:
         g = self.config.gcs
+        values = self.control.tuning.as_dict()
         params = {
-            name: ParamSpec(self.tuning[key], "float", lo, hi, doc)
-            for name, (key, lo, hi, doc) in PARAMS.items()
+            name: ParamSpec(values[p.key], "float", p.low, p.high, p.doc)
+            for name, p in PARAMS.items()
         }
         key = bytes.fromhex(g.signing_key_hex) if g.signing_key_hex else None
         return MavlinkGcsConfig(
@@ -244,7 +162,7 @@ class OnboardRuntime:
         s = self.config.sensors
         if s.camera_url is None and s.lidar_port is None and s.radar_port is None:
             return None
-        from missionkit.onboard.perception import PerceptionService
+        from .perception import PerceptionService
 
         camera = lidar = radar = None
         if s.camera_url is not None:
@@ -280,7 +198,7 @@ class OnboardRuntime:
         """Stop: a zero-thrust command first, then the threads and links."""
         self._stop.set()
         self._wake.set()
-        self._send(self._zero())
+        self._send(self.control.zero)
         if self._thread is not None:
             self._thread.join(2.0)
         self.ins.stop()
@@ -328,15 +246,13 @@ class OnboardRuntime:
         return True
 
     def _on_param(self, name: str, value: float) -> None:
-        key = PARAMS[name][0]
-        with self._lock:
-            self.tuning[key] = value
-            self.autopilot = self._autopilot()
-            self._apply_guidance_defaults()
+        # Staged on the control step: applied in place at its next tick (same leg,
+        # same reached waypoints, same state).
+        self.control.retune(name, value)
         self._record("param", name=name, value=value)
 
     def _on_mission(self, points: list[tuple[float, float]]) -> None:
-        from missionkit.onboard.uploaded import mission_with_waypoints
+        from .uploaded import mission_with_waypoints
 
         local = [self.frame.to_local(lat, lon) for lat, lon in points]
         new = mission_with_waypoints(self.engine.mission, local)
@@ -349,7 +265,7 @@ class OnboardRuntime:
             return
         action = self.config.failsafe.gcs_lost
         self._say(f"ground station lost: {action}", "warning")
-        self._failsafe_action(action)
+        self._failsafe_action(action, "ground station lost")
 
     def _on_mode(self, mode: Any) -> None:
         self._operator = bool(self.mqtt.operator_has_control)
@@ -360,7 +276,7 @@ class OnboardRuntime:
             "warning",
         )
 
-    # -- the control step --------------------------------------------------------------
+    # -- the control loop: sources in, the control step, sinks out ---------------------
 
     def _control_loop(self) -> None:
         period = self.config.failsafe.control_period_s
@@ -373,11 +289,11 @@ class OnboardRuntime:
                 self.step()
             except Exception as exc:  # any fault: zero thrust, logged, reported
                 _LOG.exception("control step failed")
-                self._send(self._zero())
+                self._send(self.control.zero)
                 self._say(f"control fault: {type(exc).__name__}: {exc}", "critical")
 
     def step(self) -> None:
-        """One control step (also callable directly by tests)."""
+        """One control step on the wall clock (also callable directly by tests)."""
         now = self.clock()
         with self._lock:
             nav, rx = self._nav, self._nav_rx_s
@@ -385,7 +301,7 @@ class OnboardRuntime:
             self._handle(self._commands.popleft())
         if nav is None or now - rx > self.config.failsafe.nav_timeout_s:
             self._set_failsafe("navigation stale: thrusters at zero")
-            self._send(self._zero())
+            self._send(self.control.zero)
             return
         self._set_failsafe("")
         if self._home is None:
@@ -393,24 +309,17 @@ class OnboardRuntime:
         t = now - self.t0
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
-        engine = self.engine
-        engine.world.update_nav(nav)
-        if self.perception is not None:
-            tracks = self.perception.tracks(nav)
-            engine.world.update_tracks(tracks)
-            if self.log is not None and tracks:
-                self.log.write(t, "tracks", tracks=[_track_record(k, self.t0) for k in tracks])
-        result = engine.tick(t)
-        request = self._override or result.request
-        with self._lock:
-            out = self.autopilot.step(nav, request, dt)
-        engine.feedback(out)
+        tracks = self.perception.tracks(nav) if self.perception is not None else None
+        if tracks and self.log is not None:
+            self.log.write(t, "tracks", tracks=[_track_record(k, self.t0) for k in tracks])
+        result = self.control.step(t, nav, tracks, dt)
         self._battery_check()
-        command = out.command if self.armed else self._zero()
+        command = result.command if self.armed else self.control.zero
         self._send(command)
-        self._report(nav, result, out)
+        self._report(nav, result)
         if self.liveview is not None:
-            self.liveview.publish(t, nav, engine.world, request, command, result.state, output=out)
+            self.liveview.publish(t, nav, self.engine.world, result.request, command,
+                                  result.state, output=result.output)
 
     def _handle(self, cmd: GcsCommand) -> None:
         self._record(
@@ -421,23 +330,25 @@ class OnboardRuntime:
         elif cmd.name == "disarm":
             self.armed = False
         elif cmd.name == "rtl":
-            self._failsafe_action("return")
+            self._failsafe_action("return", "return to launch")
         elif cmd.name == "resume":
-            self._override = None
-            self.engine.send("resume")
+            self.control.clear_override()
+            self.control.send("resume")
         else:
-            self.engine.send(cmd.name)
+            self.control.send(cmd.name)
 
-    def _failsafe_action(self, action: str) -> None:
+    def _failsafe_action(self, action: str, reason: str) -> None:
         nav = self._nav
         if action == "hold" and nav is not None:
-            self._override = HoldPosition(nav.x_m, nav.y_m, 3.0)
+            self.control.override(HoldPosition(nav.x_m, nav.y_m, 3.0), f"{reason}: hold")
         elif action == "return":
             home = (0.0, 0.0) if self.config.failsafe.return_to == "origin" else self._home
             if home is not None:
-                self._override = ApproachPoint(home[0], home[1], self.tuning["cruise_mps"], 3.0)
+                cruise = self.control.tuning.cruise_mps
+                self.control.override(ApproachPoint(home[0], home[1], cruise, 3.0),
+                                      f"{reason}: return")
         elif action == "stop":
-            self._override = Stop()
+            self.control.override(Stop(), f"{reason}: stop")
 
     def _battery_check(self) -> None:
         threshold = self.config.failsafe.low_battery_v
@@ -446,10 +357,7 @@ class OnboardRuntime:
         if low and volts is not None and not self._failsafe.startswith("low battery"):
             self._failsafe = f"low battery {volts:.1f} V"
             self._say(f"low battery {volts:.1f} V: {self.config.failsafe.low_battery}", "critical")
-            self._failsafe_action(self.config.failsafe.low_battery)
-
-    def _zero(self) -> CtrlCommand | DiffCommand:
-        return _ZERO_DIFF if self.config.output == "diff" else _ZERO_CTRL
+            self._failsafe_action(self.config.failsafe.low_battery, "low battery")
 
     def _send(self, command: CtrlCommand | DiffCommand) -> None:
         if self._operator or not self.mqtt.connected:
@@ -473,14 +381,17 @@ class OnboardRuntime:
                 self._say(f"cleared: {self._failsafe}", "info")
             self._failsafe = text
 
-    def _report(self, nav: NavState, result: TickResult, out: AutopilotOutput) -> None:
+    def _report(self, nav: NavState, result: StepResult) -> None:
         engine = self.engine
+        out = result.output
         lat, lon = self.frame.to_geodetic(nav.x_m, nav.y_m)
         plan = engine.world.active_plan
         for idx in sorted(plan.reached - self._reached_sent) if plan is not None else ():
             self.gcs.report_waypoint_reached(idx)
             self._reached_sent.add(idx)
         fix = self._fix
+        xtrack = out.cross_track_m if out is not None else None
+        desired = out.desired_rad if out is not None else None
         self.gcs.set_status(
             VehicleStatus(
                 t_s=nav.t_s,
@@ -499,15 +410,15 @@ class OnboardRuntime:
                 waypoint_count=len(plan.waypoints) if plan is not None else 0,
                 mission_active=engine.world.mission_started_t_s is not None,
                 mission_done=engine.finished,
-                xtrack_m=out.cross_track_m if out.cross_track_m is not None else 0.0,
+                xtrack_m=xtrack if xtrack is not None else 0.0,
                 wp_dist_m=engine.world.d_wp if plan is not None else 0.0,
                 battery_v=self.mqtt.status.battery_voltage_v,
-                nav_bearing_rad=out.desired_rad if out.desired_rad is not None else nav.heading_rad,
+                nav_bearing_rad=desired if desired is not None else nav.heading_rad,
                 gps_fix_quality=getattr(fix, "fix_quality", None),
             )
         )
-        if result.fired:
-            self._record("transition", state=result.state, trigger=result.fired)
+        for change in result.changes:
+            self._record("transition", state=change.dest, trigger=change.trigger)
 
     def _say(self, text: str, severity: str) -> None:
         _LOG.info(text)

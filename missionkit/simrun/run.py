@@ -5,13 +5,14 @@
     run = run_simulation("missions/task1_path.yaml", world="worlds/calm.yaml", seed=0)
     assert run.completed and run.scores.mean_cross_track_m < 0.3
 
-Control runs at 10 Hz and physics at 20 Hz (the simulator's RK4 step). Each tick:
-``nav = sim.nav()``; the world model gets it and the tracks of the world's perception
-model (:mod:`missionkit.sim.perception.models`: perfect tracks within 25 m by default,
+Control runs at 10 Hz and physics at 20 Hz (the simulator's RK4 step). Each tick the
+simulator supplies the sources of the :class:`~missionkit.control.ControlStep` - the
+INS solution ``sim.nav()`` and the tracks of the world's perception model
+(:mod:`missionkit.sim.perception.models`: perfect tracks within 25 m by default,
 track-level noise, or the synthetic sensors through the real pipelines) for the run's
-balls (:func:`missionkit.sim.layout.resolve_objects`); ``engine.tick(t)``;
-``autopilot.step``; ``engine.feedback``; the command goes to the simulated low-level
-controller (``/Ctrl`` or ``/Diff``) and the simulator advances 0.1 s. The mission's
+balls (:func:`missionkit.sim.layout.resolve_objects`) - and is its sink: the step's
+command goes to the simulated low-level controller (``/Ctrl`` or ``/Diff``) and the
+simulator advances 0.1 s. The mission's
 ``start`` event is sent at t = 0. The run stops when the mission reaches a final state
 (or halts), at its time limit, or after ``duration_s``. Only the real-time factor reads
 the wall clock.
@@ -29,11 +30,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from missionkit.control import CONTROL_DT_S, ControlSetupError, ControlStep
 from missionkit.engine.engine import Engine
 from missionkit.engine.registry import Registry
+from missionkit.engine.trace import StateChange
 from missionkit.engine.tree import EngineError
 from missionkit.engine.world import TrackedObject
-from missionkit.guidance.autopilot import Autopilot, AutopilotOutput
+from missionkit.guidance.autopilot import AutopilotOutput
 from missionkit.guidance.errors import GuidanceError
 from missionkit.guidance.mixing import CtrlCommand
 from missionkit.guidance.requests import FollowLegs
@@ -49,7 +52,6 @@ from missionkit.sim.world import World, WorldError, WorldObject
 from missionkit.simrun.metrics import TrackScores, score_track, true_cross_track
 from missionkit.simrun.setup import (
     SimRunError,
-    autopilot_for_vessel,
     load_mission,
     load_vessel_file,
     load_world_file,
@@ -62,34 +64,18 @@ __all__ = [
     "RunRecorder",
     "SimRun",
     "TickRecord",
-    "Transition",
     "run_simulation",
 ]
 
-CONTROL_DT_S = 0.1
 #: World objects closer than this to the true position are reported as perfect tracks.
 DETECTION_RANGE_M = 25.0
 #: A run without a mission time limit or --duration stops after this much time.
 DEFAULT_MAX_DURATION_S = 3600.0
 _NAN = math.nan
+#: What a run's timeline does at its time: an event for the mission, or a function of
+#: the control step.
+TimelineAction = str | Callable[[ControlStep], None]
 _PATH_MODES = ("follow", "corner_turn")
-
-
-@dataclass(frozen=True, slots=True)
-class Transition:
-    """One state change of the run.
-
-    Attributes:
-        t_s: Simulated time.
-        source: State left.
-        dest: State entered.
-        label: Trigger (``y_e < 3 m``) or event name (``start``).
-    """
-
-    t_s: float
-    source: str
-    dest: str
-    label: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,7 +101,7 @@ class TickRecord:
     state: str
     request: object
     output: AutopilotOutput | None
-    transitions: tuple[Transition, ...]
+    transitions: tuple[StateChange, ...]
     frames: Mapping[str, Any]
 
 
@@ -167,7 +153,7 @@ class SimRun:
     log: SimLog
     paths: list[tuple[tuple[float, float], ...]] = field(default_factory=list)
     victory_radii_m: list[float] = field(default_factory=list)
-    transitions: list[Transition] = field(default_factory=list)
+    transitions: list[StateChange] = field(default_factory=list)
     scores: TrackScores | None = None
     duration_s: float = 0.0
     wall_s: float = 0.0
@@ -204,10 +190,7 @@ class SimRun:
             "corner_overshoot_m": _json_float(s.corner_overshoot_m if s else _NAN),
             "corner_overshoots_m": [_json_float(v) for v in (s.corner_overshoots_m if s else ())],
             "scored_samples": s.samples if s else 0,
-            "transitions": [
-                {"t_s": round(t.t_s, 3), "from": t.source, "to": t.dest, "trigger": t.label}
-                for t in self.transitions
-            ],
+            "transitions": [t.to_dict() for t in self.transitions],
             "realtime_factor": round(self.realtime_factor, 1),
         }
 
@@ -224,11 +207,12 @@ def run_simulation(
     duration_s: float | None = None,
     *,
     registry: Registry | None = None,
-    on_transition: Callable[[Transition], None] | None = None,
+    on_transition: Callable[[StateChange], None] | None = None,
     on_progress: Callable[[float, float], None] | None = None,
     progress_every_s: float = 10.0,
     autopilot_overrides: Mapping[str, Any] | None = None,
     recorder: RunRecorder | None = None,
+    timeline: Sequence[tuple[float, TimelineAction]] = (),
 ) -> SimRun:
     """Run a mission closed loop in the simulator (see the module docstring).
 
@@ -246,6 +230,10 @@ def run_simulation(
         autopilot_overrides: :class:`AutopilotConfig` fields set on top of the
             mission's guidance (for tuning experiments).
         recorder: Sees every tick (:class:`TickRecord`), e.g. the MCAP log writer.
+        timeline: ``(t_s, action)`` pairs done just before the control step at ``t_s``:
+            an event name for the mission (``pause``, ``resume``, ``abort``, ...) or a
+            function of the :class:`~missionkit.control.ControlStep` (a live retune,
+            an override).
 
     Returns:
         The :class:`SimRun`.
@@ -275,10 +263,12 @@ def run_simulation(
     except SimPerceptionError as exc:
         raise SimRunError(str(exc)) from None
     try:
-        engine = Engine(m, registry)
+        control = ControlStep.for_mission(m, registry, v, overrides=autopilot_overrides)
     except EngineError as exc:
         raise SimRunError(f"mission {m.name}: the engine cannot run it: {exc}") from None
-    autopilot = autopilot_for_vessel(m, v, autopilot_overrides)
+    except ControlSetupError as exc:
+        raise SimRunError(str(exc)) from None
+    engine = control.engine
     sim = Simulator(v, w, seed)
     n_ticks = round(duration_s / CONTROL_DT_S)
     log = SimLog(n_ticks + 1)
@@ -291,8 +281,8 @@ def run_simulation(
     if recorder is not None:
         recorder.begin(run, m)
     try:
-        _loop(engine, autopilot, sim, perception, run, n_ticks, on_transition, on_progress,
-              progress_every_s, duration_s, recorder)
+        _loop(control, sim, perception, run, n_ticks, on_transition, on_progress,
+              progress_every_s, duration_s, recorder, sorted(timeline, key=lambda e: e[0]))
     except (GuidanceError, SimulationError) as exc:
         t = log.column("t_s")[-1] if log.n else 0.0
         raise SimRunError(
@@ -306,58 +296,49 @@ def run_simulation(
 
 
 def _loop(
-    engine: Engine,
-    autopilot: Autopilot,
+    control: ControlStep,
     sim: Simulator,
     perception: SimPerception,
     run: SimRun,
     n_ticks: int,
-    on_transition: Callable[[Transition], None] | None,
+    on_transition: Callable[[StateChange], None] | None,
     on_progress: Callable[[float, float], None] | None,
     progress_every_s: float,
     duration_s: float,
     recorder: RunRecorder | None,
+    timeline: list[tuple[float, TimelineAction]],
 ) -> None:
     log = run.log
-    world = engine.world
+    engine = control.engine
     vessel = sim.vessel
     env = sim.environment
     code = log.code
     path_ids: dict[tuple[tuple[float, float], ...], int] = {}
     last_request: object = None
     path_id = -1
-    n_trace = 0
     progress_every = max(1, round(progress_every_s / CONTROL_DT_S))
-    engine.send("start")
+    control.send("start")
     wall0 = time.perf_counter()
     t = 0.0
     for k in range(n_ticks + 1):
         t = k * CONTROL_DT_S
-        nav = sim.nav()
-        if nav is not None:
-            world.update_nav(nav)
+        while timeline and timeline[0][0] <= t + 1e-9:
+            action = timeline.pop(0)[1]
+            if isinstance(action, str):
+                control.send(action)
+            else:
+                action(control)
+        nav = sim.nav()  # None before the INS's first solution (its latency)
         st = vessel.state
         x, y, psi, u, vv, r = st.x_m, st.y_m, st.psi_rad, st.u_mps, st.v_mps, st.r_rps
         tracks = perception.tracks(t, st, nav)
-        world.update_tracks(tracks)
-        if nav is None:
-            # No INS solution yet (its latency): hold the thrusters at zero.
-            res = None
-            out = None
-        else:
-            res = engine.tick(t)
-            out = autopilot.step(nav, res.request, CONTROL_DT_S)
-            engine.feedback(out)
-        new: tuple[Transition, ...] = ()
-        if len(engine.trace) > n_trace:
-            new = tuple(Transition(e.t_s, e.state, e.to, e.detail)
-                        for e in engine.trace[n_trace:] if e.kind in ("transition", "event"))
-            for tr in new:
-                run.transitions.append(tr)
-                if on_transition is not None:
-                    on_transition(tr)
-            n_trace = len(engine.trace)
-        if res is not None and res.request is not last_request:
+        res = control.step(t, nav, tracks, CONTROL_DT_S)
+        out = res.output
+        for tr in res.changes:
+            run.transitions.append(tr)
+            if on_transition is not None:
+                on_transition(tr)
+        if res.request is not None and res.request is not last_request:
             last_request = res.request
             if isinstance(last_request, FollowLegs):
                 wps = last_request.waypoints
@@ -380,7 +361,7 @@ def _loop(
             desired_speed = 0.0
             sim.set_command(0.0, 0.0)
         else:
-            cmd = out.command
+            cmd = res.command
             if isinstance(cmd, CtrlCommand):
                 cmd_speed, cmd_turn = cmd.speed, cmd.turn
                 cmd_left, cmd_right = ctrl_to_thrusters(cmd_speed, cmd_turn)
@@ -405,14 +386,13 @@ def _loop(
             x, y, math.remainder(psi, math.tau), math.atan2(ve, vn), math.hypot(vn, ve),
             u, vv, r,
             cross, _NAN, to_go, leg, path_id if leg >= 0 else -1,
-            code(engine.state), mode_code, desired, desired_speed,
+            code(res.state), mode_code, desired, desired_speed,
             cmd_speed, cmd_turn, cmd_left, cmd_right,
             st.n_left_radps, st.n_right_radps, cur_n, cur_e,
         ))  # fmt: skip
         if recorder is not None:
-            recorder.tick(TickRecord(t, nav, tracks, st, engine.state,
-                                     res.request if res is not None else None, out, new,
-                                     perception.frames))
+            recorder.tick(TickRecord(t, nav, tracks, st, res.state, res.request, out,
+                                     res.changes, perception.frames))
         if on_progress is not None and k % progress_every == 0:
             on_progress(t, duration_s)
         if engine.finished and (engine.halted_reason or engine.mission.states[engine.state].final):
@@ -440,6 +420,6 @@ def _finish(run: SimRun, engine: Engine) -> None:
     run.final_state = engine.state
     run.halted_reason = engine.halted_reason
     limit_events = {"time_limit", "geofence", "abort"}
-    hit_limit = any(t.label in limit_events for t in run.transitions)
+    hit_limit = any(t.trigger in limit_events for t in run.transitions)
     final = engine.mission.states[engine.state].final
     run.completed = bool(engine.finished and final and not engine.halted_reason and not hit_limit)

@@ -1,4 +1,4 @@
-"""Setting up a simulated run: mission, world and vessel files, the autopilot, world objects.
+"""Setting up a simulated run: mission, world and vessel files.
 
 Every loader turns the module's own error (diagnostics of the mission validator,
 ``WorldError``, ``VesselError``) into :class:`SimRunError` with the file named, so the
@@ -7,23 +7,17 @@ command line can print it without a traceback.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 from missionkit.engine.registry import Registry
-from missionkit.guidance.autopilot import Autopilot
-from missionkit.guidance.config import AutopilotConfig
-from missionkit.guidance.errors import ControlError
-from missionkit.guidance.speed import SpeedTable
+from missionkit.mission.load import MissionFileError
+from missionkit.mission.load import load_mission as _load_mission
 from missionkit.mission.model import Mission
 from missionkit.sim.params import VesselError, VesselParams, load_vessel
 from missionkit.sim.world import World, WorldError, load_world
 
 __all__ = [
     "SimRunError",
-    "autopilot_for_vessel",
     "load_mission",
     "load_vessel_file",
     "load_world_file",
@@ -36,47 +30,10 @@ class SimRunError(Exception):
 
 def load_mission(path: str | Path, registry: Registry | None = None) -> Mission:
     """A validated mission from a file, or :class:`SimRunError` with the diagnostics."""
-    from missionkit.mission.diagnostics import format_text
-    from missionkit.mission.validate import validate_file
-
-    if not Path(path).is_file():
-        raise SimRunError(f"{path}: no such mission file")
-    result = validate_file(path, registry or Registry.discover())
-    if result.mission is None:
-        text = format_text(result.diagnostics, {result.path: result.lines})
-        raise SimRunError(f"{text}\n{path}: not run: the mission has errors")
-    return result.mission
-
-
-def autopilot_for_vessel(
-    mission: Mission, vessel: VesselParams, overrides: Mapping[str, Any] | None = None
-) -> Autopilot:
-    """The mission's autopilot (as ``testing.runner.autopilot_for``) with the vessel's
-    speed table as the surge feed-forward and its astern/ahead thrust ratio.
-
-    Args:
-        mission: The validated mission (its ``guidance`` section).
-        vessel: The vessel, for its speed table.
-        overrides: :class:`AutopilotConfig` fields to set on top (tuning experiments).
-
-    Raises:
-        SimRunError: An override names no field or has a bad value.
-    """
-    g = mission.guidance
-    config = AutopilotConfig(
-        lookahead_m=g.lookahead, kp=g.kp, ki=g.ki, kd=g.kd, los_law=g.law, feedback=g.feedback
-    )
     try:
-        if vessel.speed_table:
-            table = SpeedTable.from_command_speed(vessel.speed_table)
-            config = replace(config, speed_table=table.pairs)
-        ratio = vessel.thrust_coeff_reverse / vessel.thrust_coeff_forward
-        config = replace(config, reverse_thrust_ratio=min(1.0, ratio))
-        if overrides:
-            config = replace(config, **overrides)
-    except (TypeError, ControlError) as exc:
-        raise SimRunError(f"autopilot settings: {exc}") from None
-    return Autopilot(config)
+        return _load_mission(path, registry or Registry.discover())
+    except MissionFileError as exc:
+        raise SimRunError(str(exc)) from None
 
 
 def load_world_file(world: str | Path | World) -> World:

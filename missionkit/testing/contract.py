@@ -27,7 +27,7 @@ from pydantic_core import PydanticUndefined
 
 from missionkit.engine.behaviour import ActionBehaviour, ActionContext
 from missionkit.engine.plugin import ActionSpec
-from missionkit.engine.world import TrackedObject, World
+from missionkit.engine.world import TrackedObject, WorldModel
 from missionkit.guidance.requests import (
     ApproachPoint,
     FollowLegs,
@@ -103,12 +103,12 @@ def _example(annotation: Any, metadata: list[Any]) -> Any:
     return None
 
 
-def _worlds() -> Iterator[tuple[str, World]]:
-    yield "an empty world", World()
-    w = World()
+def _worlds() -> Iterator[tuple[str, WorldModel]]:
+    yield "an empty world", WorldModel()
+    w = WorldModel()
     w.update_nav(NavState(t_s=0.0, x_m=0.0, y_m=0.0, heading_rad=0.0, sog_mps=1.0))
     yield "navigation only", w
-    w = World()
+    w = WorldModel()
     w.update_nav(NavState(t_s=0.0, x_m=0.0, y_m=0.0, heading_rad=0.3, sog_mps=1.0))
     w.update_tracks([
         TrackedObject(1, "yellow", 15.0, 3.0, last_detection_t_s=0.0),
@@ -146,7 +146,7 @@ def check_plugin_contract(spec: ActionSpec, params: dict[str, Any] | None = None
         _check_ticks(spec, cls, parsed, world, label)
 
 
-def _check_ticks(spec: ActionSpec, cls: type, params: Any, world: World, label: str) -> None:
+def _check_ticks(spec: ActionSpec, cls: type, params: Any, world: WorldModel, label: str) -> None:
     import py_trees
 
     faults: list[BaseException] = []

@@ -7,10 +7,11 @@
     assert trace.visited("S3", "S4", "S1")
     assert trace.rescued == [1]
 
-The loop is the onboard one, with scripted perception and a kinematic boat in
-place of sensors and sea: world <- (nav, tracks); engine.tick; autopilot.step;
-engine.feedback; boat.step. Time is simulated, so it runs much faster than real
-time and gives the same trace for the same scenario.
+The loop drives the same :class:`~missionkit.control.ControlStep` as the simulator and
+`missionkit run`, with scripted perception and a kinematic boat in place of sensors
+and sea: the boat's navigation and the scripted tracks are its sources, the boat is
+its sink. Time is simulated, so it runs much faster than real time and gives the
+same trace for the same scenario.
 """
 
 from __future__ import annotations
@@ -21,13 +22,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
+from missionkit.control import ControlStep, StepResult
 from missionkit.engine.behaviour import Fault
-from missionkit.engine.engine import Engine, TraceEntry
+from missionkit.engine.engine import Engine
 from missionkit.engine.registry import Registry
-from missionkit.guidance.autopilot import Autopilot
-from missionkit.guidance.config import AutopilotConfig
+from missionkit.engine.trace import StateChange, TraceEntry
 from missionkit.guidance.mixing import CtrlCommand, DiffCommand
 from missionkit.guidance.state import NavState
+from missionkit.mission.load import MissionFileError, load_mission
 from missionkit.mission.model import Mission
 
 from .boat import KinematicBoat
@@ -52,7 +54,8 @@ class Trace:
 
     Attributes:
         states: ``(t_s, state)`` each time a leaf state was entered.
-        transitions: ``(t_s, from, to, trigger)`` for every transition fired.
+        transitions: Every state change (:class:`StateChange`: a named tuple
+            ``(t_s, source, dest, trigger)``).
         entries: The engine's full trace.
         requests: ``(t_s, request type)`` whenever the request type changed.
         positions: ``(t_s, x_m, y_m, heading_rad)`` at every tick.
@@ -63,7 +66,7 @@ class Trace:
     """
 
     states: list[tuple[float, str]] = field(default_factory=list)
-    transitions: list[tuple[float, str, str, str]] = field(default_factory=list)
+    transitions: list[StateChange] = field(default_factory=list)
     entries: list[TraceEntry] = field(default_factory=list)
     requests: list[tuple[float, str]] = field(default_factory=list)
     positions: list[tuple[float, float, float, float]] = field(default_factory=list)
@@ -97,21 +100,10 @@ def load(mission: str | Path | Mission, registry: Registry | None = None) -> Mis
     """A validated mission from a path (raising ScenarioError with the diagnostics)."""
     if isinstance(mission, Mission):
         return mission
-    from missionkit.mission.diagnostics import format_text
-    from missionkit.mission.validate import validate_file
-
-    result = validate_file(mission, registry or Registry.discover())
-    if result.mission is None:
-        raise ScenarioError(format_text(result.diagnostics, {result.path: result.lines}))
-    return result.mission
-
-
-def autopilot_for(mission: Mission) -> Autopilot:
-    g = mission.guidance
-    return Autopilot(
-        AutopilotConfig(lookahead_m=g.lookahead, kp=g.kp, ki=g.ki, kd=g.kd, los_law=g.law,
-                        feedback=g.feedback)
-    )
+    try:
+        return load_mission(mission, registry or Registry.discover())
+    except MissionFileError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def run_mission(
@@ -121,13 +113,19 @@ def run_mission(
     registry: Registry | None = None,
     boat: Boat | None = None,
     on_tick: Callable[[Engine, Any], None] | None = None,
+    on_step: Callable[[ControlStep, StepResult], None] | None = None,
 ) -> Trace:
-    """Run ``mission`` in ``scenario`` and return the :class:`Trace`."""
+    """Run ``mission`` in ``scenario`` and return the :class:`Trace`.
+
+    ``on_tick(engine, autopilot_output)`` and ``on_step(control_step, step_result)`` are
+    called after every step (``on_step`` may retune, override or send events through
+    the control step, as an operator would).
+    """
     registry = registry or Registry.discover()
     m = load(mission, registry)
-    engine = Engine(m, registry)
+    control = ControlStep.for_mission(m, registry)
+    engine = control.engine
     _install_faults(engine, scenario)
-    autopilot = autopilot_for(m)
     x0, y0, h0 = scenario.start
     if boat is None:
         boat = KinematicBoat(x0, y0, h0)
@@ -140,13 +138,10 @@ def run_mission(
     for k in range(n + 1):
         t = k * scenario.dt_s
         while events and events[0][0] <= t + 1e-9:
-            engine.send(events.pop(0)[1])
+            control.send(events.pop(0)[1])
         nav = boat.nav()
-        engine.world.update_nav(nav)
-        engine.world.update_tracks(perception.tracks(t, nav.x_m, nav.y_m))
-        result = engine.tick(t)
-        out = autopilot.step(nav, result.request, scenario.dt_s)
-        engine.feedback(out)
+        result = control.step(t, nav, perception.tracks(t, nav.x_m, nav.y_m), scenario.dt_s)
+        trace.transitions.extend(result.changes)
         if result.state != last_state:
             trace.states.append((t, result.state))
             last_state = result.state
@@ -156,14 +151,13 @@ def run_mission(
             last_req = kind
         trace.positions.append((t, nav.x_m, nav.y_m, nav.heading_rad))
         if on_tick is not None:
-            on_tick(engine, out)
+            on_tick(engine, result.output)
+        if on_step is not None:
+            on_step(control, result)
         if engine.finished and not events:
             break
-        boat.step(out.command, scenario.dt_s)
+        boat.step(result.command, scenario.dt_s)
     trace.entries = engine.trace
-    trace.transitions = [
-        (e.t_s, e.state, e.to, e.detail) for e in engine.trace if e.kind in ("transition", "event")
-    ]
     trace.faults = list(engine.faults)
     trace.statuses = dict(engine.world.status)
     trace.finished = engine.finished

@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 
 from missionkit.engine.keepclear import KeepClear, KeepClearRule
-from missionkit.engine.world import TrackedObject, World
+from missionkit.engine.world import TrackedObject, WorldModel
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, Stop, TurnInPlace
 from missionkit.guidance.state import NavState
 
 
-def world_at(x: float, y: float, heading: float = 0.0, *tracks: TrackedObject) -> World:
-    w = World()
+def world_at(x: float, y: float, heading: float = 0.0, *tracks: TrackedObject) -> WorldModel:
+    w = WorldModel()
     w.update_nav(NavState(t_s=0.0, x_m=x, y_m=y, heading_rad=heading, sog_mps=1.0))
     w.update_tracks(tracks)
     return w
@@ -47,15 +47,16 @@ def test_the_plan_resumes_on_its_leg_after_the_detour() -> None:
     obstacle = TrackedObject(1, "black", 40.0, 20.0)
     w = world_at(40.0, 2.0, math.pi / 2, obstacle)
     plan = w.plan("p", path.waypoints)
-    plan.leg_index = 1
+    plan.progress.leg_index = 1
     w.active_plan = plan
     detour = kc.apply(path, w)
     assert isinstance(detour, FollowLegs) and detour is not path
+    assert detour.waypoints[-1] == (40.0, 40.0)  # judged on the plan's leg 1, not leg 0
     w.update_nav(NavState(t_s=1.0, x_m=43.0, y_m=26.0, heading_rad=math.pi / 2, sog_mps=1.0))
-    resumed = kc.apply(path, w)
-    assert isinstance(resumed, FollowLegs) and resumed.start_leg == 1
-    assert resumed.waypoints == path.waypoints
-    assert kc.apply(path, w) is resumed  # the plugin's request keeps mapping to it
+    # Past the object the plan's own request goes back to guidance; the plan's progress
+    # (leg 1, which a detour never advances) tells guidance where to take it up.
+    assert kc.apply(path, w) is path
+    assert plan.leg_index == 1
 
 
 def test_pointing_at_a_near_object_pivots_first() -> None:
@@ -86,16 +87,12 @@ def test_a_second_detour_on_the_same_plan_resumes_on_the_right_leg() -> None:
     plan = w.plan("p", path.waypoints)
     w.active_plan = plan
     assert kc.apply(path, w) is not path  # detour around the first ball
-    plan.leg_index = 1  # the plan had moved on while detouring
     w.update_nav(NavState(t_s=1.0, x_m=36.0, y_m=-4.5, heading_rad=0.0, sog_mps=1.0))
-    first = kc.apply(path, w)
-    assert isinstance(first, FollowLegs) and first.start_leg == 1  # released, substituted
-    plan.leg_index = 2  # the boat went on to the third leg (southbound)
+    assert kc.apply(path, w) is path  # released: the plan's own request again
+    plan.progress.leg_index = 2  # guidance went on to the third leg (westbound)
     w.update_nav(NavState(t_s=2.0, x_m=55.0, y_m=10.0, heading_rad=math.pi, sog_mps=1.0))
     detour = kc.apply(path, w)  # the second ball is on leg 2
     assert isinstance(detour, FollowLegs) and detour.waypoints[-1] == (0.0, 10.0)
     w.update_nav(NavState(t_s=3.0, x_m=24.0, y_m=14.5, heading_rad=math.pi, sog_mps=1.0))
-    resumed = kc.apply(path, w)
-    assert isinstance(resumed, FollowLegs) and resumed.start_leg == 2
-    again = kc.apply(path, w)  # the action hands its own request again next tick
-    assert again is resumed and again.start_leg == 2
+    assert kc.apply(path, w) is path
+    assert plan.leg_index == 2  # nothing restarts the plan at its first lane

@@ -6,13 +6,13 @@ from __future__ import annotations
 import math
 
 from missionkit.engine.keepclear import KeepClear, KeepClearRule
-from missionkit.engine.world import MARK_RADIUS_M, SEEN_HOLD_S, TrackedObject, World
+from missionkit.engine.world import MARK_RADIUS_M, SEEN_HOLD_S, TrackedObject, WorldModel
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, TurnInPlace
 from missionkit.guidance.state import NavState
 
 
-def world(*tracks: TrackedObject, x: float = 0.0, y: float = 0.0, t: float = 0.0) -> World:
-    w = World()
+def world(*tracks: TrackedObject, x: float = 0.0, y: float = 0.0, t: float = 0.0) -> WorldModel:
+    w = WorldModel()
     w.t_s = t
     w.update_nav(NavState(t_s=t, x_m=x, y_m=y, heading_rad=0.0, sog_mps=1.0))
     w.update_tracks(tracks)

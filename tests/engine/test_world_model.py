@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import math
 
-from missionkit.engine.world import TrackedObject, World
+from missionkit.engine.world import TrackedObject, WorldModel
+from missionkit.guidance.path import PathManager
 from missionkit.guidance.state import NavState
 from missionkit.mission.expr import compile_trigger
 from missionkit.mission.vocabulary import COLOURS, FUNCTIONS, NAMES, STATUSES
 
 
 def test_every_name_and_function_is_served() -> None:
-    w = World()
+    w = WorldModel()
     for name in NAMES:
         value = getattr(w, name)
         assert isinstance(value, bool | int | float), name
@@ -21,23 +22,26 @@ def test_every_name_and_function_is_served() -> None:
 
 
 def test_unknown_values_are_nan_so_triggers_stay_false() -> None:
-    w = World()
+    w = WorldModel()
     for text in ("y_e < 3 m", "x_e < 3 m", "d_ball < 10 m", "lost(yellow) > 2 s",
                  "dist(red) < 5 m", "speed > 0.5 m/s", "heading_error < 10 deg"):
         assert compile_trigger(text).evaluate(w) is False, text
 
 
 def test_cross_and_along_track_on_the_active_leg() -> None:
-    w = World()
+    w = WorldModel()
     w.update_nav(NavState(t_s=0.0, x_m=30.0, y_m=-2.0, heading_rad=0.0, sog_mps=1.2))
-    w.active_plan = w.plan("p", ((0.0, 0.0), (100.0, 0.0)))
+    plan = w.active_plan = w.plan("p", ((0.0, 0.0), (100.0, 0.0)))
+    # Unknown until guidance has followed the plan: the triggers read what it computed.
+    assert math.isnan(w.y_e) and math.isnan(w.x_e)
+    PathManager(plan.waypoints, progress=plan.progress).update(30.0, -2.0, 0.0)
     assert math.isclose(w.y_e, 2.0) and math.isclose(w.x_e, 70.0)
     assert math.isclose(w.d_wp, math.hypot(70.0, 2.0))
     assert w.leg == 1 and not w.path_done and w.arrived(1) and not w.arrived(2)
 
 
 def test_targets_statuses_and_lost_time() -> None:
-    w = World()
+    w = WorldModel()
     w.t_s = 10.0
     w.update_nav(NavState(t_s=10.0, x_m=0.0, y_m=0.0, heading_rad=0.0))
     w.state_colour = "yellow"

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
-from missionkit.engine.world import World
+from missionkit.engine.world import WorldModel
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.mixing import CtrlCommand
 from missionkit.guidance.requests import FollowLegs
@@ -158,8 +158,8 @@ def client(live: LiveView) -> Iterator[WsClient]:
     ws.close()
 
 
-def _world() -> World:
-    world = World()
+def _world() -> WorldModel:
+    world = WorldModel()
     world.active_plan = world.plan("legs", WAYPOINTS)
     world.update_tracks(
         [
@@ -288,7 +288,7 @@ def test_no_client_costs_little_and_never_fails(live: LiveView) -> None:
     per_call_s = (time.perf_counter() - start) / n
     stats = live.stats
     assert stats.idle == n and stats.errors == 0 and stats.published == 0
-    assert per_call_s < 1e-3  # mostly the test's own FollowLegs and World; see the docs
+    assert per_call_s < 1e-3  # mostly the test's own FollowLegs and WorldModel; see the docs
 
 
 def test_back_to_idle_when_the_client_leaves(live: LiveView, client: WsClient) -> None:

@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+from missionkit.engine.trace import StateChange
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
 from missionkit.logs.read import McapReadError, read_run
 from missionkit.logs.recorder import CHANNELS, McapLogError, McapRecorder
 from missionkit.sim.vessel import VesselState
-from missionkit.simrun.run import SimRun, TickRecord, Transition, run_simulation
+from missionkit.simrun.run import SimRun, TickRecord, run_simulation
 from missionkit.simrun.setup import load_mission
 from missionkit.simrun.timeseries import SimLog
 
@@ -61,7 +62,7 @@ def test_message_counts_follow_the_ticks(recorded: tuple[SimRun, Path, Any]) -> 
     for topic in ("/state", "/command", "/tracks", "/truth", "/tf"):
         assert counts[topic] == n, topic
     assert counts["/nav"] == counts["/gnss"] == with_nav
-    assert counts["/log"] == len(run.transitions) == 11
+    assert counts["/log"] == len(run.transitions) == 10
     assert counts["/run"] == 1
     assert 5 <= counts["/scene"] < n // 10  # on changes, not every tick
     assert "/camera" not in counts and "/lidar" not in counts  # nothing rendered
@@ -96,7 +97,7 @@ def test_decoded_content_matches_the_run(recorded: tuple[SimRun, Path, Any]) -> 
     modes = [m.data["mode"] for m in log.messages["/command"]]
     assert modes == [run.log.names[int(c)] for c in run.log.column("mode")]
     texts = [m.data.message for m in log.messages["/log"]]
-    assert texts == [f"{t.source} -> {t.dest} ({t.label})" for t in run.transitions]
+    assert texts == [f"{t.source} -> {t.dest} ({t.trigger})" for t in run.transitions]
     # the map panel's fix is the INS position through the mission's origin
     frame = LocalFrame(22.0185, 113.7120)
     for m, x, y in list(zip(log.messages["/gnss"], run.log.column("x_m")[has_nav],
@@ -155,7 +156,7 @@ def test_camera_and_lidar_frames(tmp_path: Path) -> None:
         if k == 2:
             frames = {"camera": image.copy(), "lidar": points}  # a new image, the same cloud
         rec.tick(TickRecord(0.1 * k, nav, (), VesselState(), "S1", None, None,
-                            (Transition(0.1, "S0", "S1", "start"),) if k == 1 else (), frames))
+                            (StateChange(0.1, "S0", "S1", "start"),) if k == 1 else (), frames))
     rec.end(run)
     log = read_run(path, decode_protobuf=True)
     assert log.counts()["/camera"] == 2 and log.counts()["/lidar"] == 1
