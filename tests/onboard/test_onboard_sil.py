@@ -271,6 +271,26 @@ def test_ground_station_tunes_starts_and_sees_the_mission_finish(rig: dict[str, 
         assert {m.data["direction"] for m in mcap.messages[link]} == {"in", "out"}, link
 
 
+def test_a_mid_leg_param_set_keeps_the_current_waypoint(rig: dict[str, Any]) -> None:
+    """Issue 11: PARAM_SET of PID_KP mid-leg sent MISSION_CURRENT from the active item
+    back to 1 (the autopilot was rebuilt and its path restarted at the first leg)."""
+    gcs, runtime = rig["gcs"], rig["runtime"]
+    arm_and_start(gcs)
+    gcs.wait("MISSION_CURRENT", lambda m: m.seq == 2, timeout_s=30.0)  # on the second leg
+    for name, value in ((b"PID_KP", 1.2), (b"LOS_LOOKAHEAD", 5.0), (b"CRUISE_SPEED", 1.2)):
+        gcs.conn.mav.param_set_send(1, 1, name, value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+    assert wait_until(lambda: runtime.tuning["cruise_mps"] == pytest.approx(1.2), 3.0)
+    seqs = []
+    deadline = time.monotonic() + 3.0
+    while time.monotonic() < deadline and not runtime.engine.finished:
+        msg = gcs.wait("MISSION_CURRENT", timeout_s=2.0)
+        seqs.append(msg.seq)
+    assert seqs and min(seqs) >= 2, seqs  # never back to an earlier item
+    assert runtime.autopilot.config.kp == pytest.approx(1.2)
+    assert runtime.autopilot.config.lookahead_m == pytest.approx(5.0)
+    gcs.wait("STATUSTEXT", lambda m: "-> done" in m.text, timeout_s=40.0)
+
+
 def test_cut_nmea_stops_the_thrusters_within_the_timeout(rig: dict[str, Any]) -> None:
     gcs, relay, emu, runtime = rig["gcs"], rig["relay"], rig["emu"], rig["runtime"]
     arm_and_start(gcs)
