@@ -17,9 +17,10 @@ from __future__ import annotations
 from typing import Any
 
 from .catalog import Catalog, CheckContext
-from .diagnostics import Report, did_you_mean
+from .declarations import Declaration
+from .diagnostics import Position, Report, did_you_mean
 from .loader import PathKey, SourceMap
-from .model import Action, CompositeAction, PluginAction
+from .model import Action, CompositeAction, PluginAction, plugin_leaves
 from .structure import validate_model
 
 COMPOSITES = ("sequence", "selector", "parallel")
@@ -174,8 +175,14 @@ def _plugin(
     )
     if parsed is None:
         return None
+    where = smap.value(path) if bare else smap.key(params_path)
     ok = True
-    for finding in spec.check(parsed, ctx):
+    try:
+        findings = list(spec.check(parsed, ctx))
+    except Exception as exc:  # a plugin's bug is a diagnostic, never a traceback
+        _plugin_error(where, name, "its check", exc, report)
+        return None
+    for finding in findings:
         report.add(
             smap.value((*params_path, *finding.field)),
             finding.code,
@@ -184,16 +191,31 @@ def _plugin(
             hint=finding.hint,
         )
         ok = ok and finding.severity == "warning"
-    return PluginAction(name, parsed, params_path) if ok else None
+    if not ok:
+        return None
+    try:
+        declarations = tuple(spec.declarations(parsed))
+        for item in declarations:
+            if not isinstance(item, Declaration):
+                raise TypeError(f"declares returned a {type(item).__name__}, "
+                                "not a Declaration")
+    except Exception as exc:
+        _plugin_error(where, name, "its declarations", exc, report)
+        return None
+    return PluginAction(name, parsed, params_path, declarations)
+
+
+def _plugin_error(
+    where: Position | None, name: str, what: str, exc: Exception, report: Report
+) -> None:
+    report.error(
+        where,
+        "plugin-error",
+        f"plugin `{name}`: {what} failed on these params: {type(exc).__name__}: {exc}",
+        "this is a bug of the plugin, not of the mission: report it to the plugin's authors",
+    )
 
 
 def iter_plugins(action: Action | None) -> list[PluginAction]:
     """Every plugin leaf of an action, in order."""
-    if action is None:
-        return []
-    if isinstance(action, PluginAction):
-        return [action]
-    out: list[PluginAction] = []
-    for child in action.children:
-        out.extend(iter_plugins(child))
-    return out
+    return list(plugin_leaves(action))

@@ -12,6 +12,7 @@ from typing import Protocol
 
 from pydantic import BaseModel
 
+from .declarations import Declaration
 from .types import Point
 
 
@@ -42,7 +43,7 @@ class CheckContext:
 
 
 class ActionDecl(Protocol):
-    """A plugin's declaration: its name, params model, and an optional check."""
+    """A plugin's declaration: its name, params model, optional check, what it does."""
 
     @property
     def name(self) -> str: ...
@@ -53,7 +54,17 @@ class ActionDecl(Protocol):
     @property
     def summary(self) -> str: ...
 
+    @property
+    def declaration_kinds(self) -> tuple[type[Declaration], ...]:
+        """The kinds of :mod:`~missionkit.mission.declarations` it may declare."""
+        ...
+
     def check(self, params: BaseModel, ctx: CheckContext) -> Iterable[Finding]: ...
+
+    def declarations(self, params: BaseModel) -> Sequence[Declaration]:
+        """What the action does with these (checked) params; may raise if the plugin is
+        broken (the validator reports it)."""
+        ...
 
 
 class Catalog(Protocol):

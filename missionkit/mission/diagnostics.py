@@ -60,6 +60,7 @@ CODES: dict[str, str] = {
     "bad-action": "an action that is neither a plugin nor sequence/selector/parallel",
     "unknown-plugin": "an action plugin that is not installed",
     "plugin-unavailable": "an installed plugin that failed to load",
+    "plugin-error": "a plugin's own code (its check or its declarations) failed on the params",
     # transitions and triggers
     "bad-transition": "a transition without exactly one of `when` and `on`",
     "unknown-event": "an event name the engine never sends",

@@ -4,16 +4,19 @@ The ``*Spec`` models describe what a file may hold, key by key; they are checked
 piecewise so one bad state does not hide the problems of the others. The frozen
 dataclasses (:class:`Mission`, :class:`State`, :class:`Transition`, actions) are
 what the validator hands on: every name resolved, every trigger compiled, every
-plugin's params parsed into its own model, positions in the local frame.
+plugin's params parsed into its own model with the declarations of what it does
+(:mod:`missionkit.mission.declarations`), positions in the local frame.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from .declarations import Declaration
 from .expr import Trigger
 from .types import Colour, Duration, Length, Point, Speed
 
@@ -124,11 +127,19 @@ class MissionFields(_Spec):
 
 @dataclass(frozen=True)
 class PluginAction:
-    """A leaf action: one plugin with its parsed params."""
+    """A leaf action: one plugin with its parsed params and what it declares it does.
+
+    Attributes:
+        plugin: The plugin's name.
+        params: Its params, parsed into the plugin's own model.
+        path: Where the params are in the file.
+        declarations: What the plugin declared for these params (its ``declares``).
+    """
 
     plugin: str
     params: BaseModel
     path: PathKey = ()
+    declarations: tuple[Declaration, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -143,6 +154,19 @@ class CompositeAction:
 
 
 Action = PluginAction | CompositeAction
+
+D = TypeVar("D", bound=Declaration)
+
+
+def plugin_leaves(action: Action | None) -> Iterator[PluginAction]:
+    """Every plugin leaf of an action, depth first in file order."""
+    if action is None:
+        return
+    if isinstance(action, PluginAction):
+        yield action
+        return
+    for child in action.children:
+        yield from plugin_leaves(child)
 
 
 @dataclass(frozen=True)
@@ -207,6 +231,20 @@ class Mission:
             parent = self.states[parent].parent
         return out
 
+    def declared(self, kind: type[D]) -> list[tuple[str, D]]:
+        """``(state name, declaration)`` of every declaration of ``kind``, in file order.
+
+        Every plugin action of every state counts (its ``action``, then ``on_enter``,
+        then ``on_exit``); states come in the order of :attr:`states`. Subclasses of
+        ``kind`` count as ``kind``.
+        """
+        out: list[tuple[str, D]] = []
+        for name, state in self.states.items():
+            for action in (state.action, state.on_enter, state.on_exit):
+                for leaf in plugin_leaves(action):
+                    out.extend((name, d) for d in leaf.declarations if isinstance(d, kind))
+        return out
+
     def leaf_of(self, name: str) -> str:
         """The leaf entered when ``name`` is entered (following initial children)."""
         while self.states[name].children:
@@ -229,4 +267,5 @@ __all__ = [
     "StateFields",
     "Transition",
     "TransitionSpec",
+    "plugin_leaves",
 ]

@@ -33,7 +33,7 @@ ROOT = HERE.parent.parent
 MISSIONS = sorted((ROOT / "missions").glob("*.yaml"))
 
 #: Codes the corpus cannot hold as a file; tests below exercise them directly.
-PROGRAMMATIC = {"plugin-unavailable", "io-error"}
+PROGRAMMATIC = {"plugin-unavailable", "plugin-error", "io-error"}
 
 #: Codes that concern the whole file and so have no position (line 0, col 0).
 FILE_LEVEL = {"io-error", "too-large", "empty", "yaml-syntax", "yaml-too-complex"}
