@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Colour, Length
+from missionkit.engine.plugin import ActionSpec, ApproachesTargets, Colour, Declaration, Length
 
 from ._common import Underway
 
@@ -24,10 +24,16 @@ class ApproachParams(Underway):
     )
 
 
+def _declares(params: ApproachParams) -> tuple[Declaration, ...]:
+    return (ApproachesTargets(params.colour),)
+
+
 ACTION = ActionSpec(
     name="approach",
     behaviour="missionkit_plugins.bt_targets:Approach",
     params=ApproachParams,
     summary="Steer towards the nearest tracked ball of a colour, re-aiming as it updates.",
     needs=("nav", "tracks"),
+    declares=_declares,
+    declaration_kinds=(ApproachesTargets,),
 )

@@ -14,7 +14,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Colour, Length
+from missionkit.engine.plugin import ActionSpec, Colour, Declaration, Length, PassesObject
 
 from ._common import Underway
 
@@ -34,10 +34,16 @@ class AvoidParams(Underway):
     )
 
 
+def _declares(params: AvoidParams) -> tuple[Declaration, ...]:
+    return (PassesObject(params.colour, params.side, clearance_m=params.clearance),)
+
+
 ACTION = ActionSpec(
     name="avoid",
     behaviour="missionkit_plugins.bt_targets:Avoid",
     params=AvoidParams,
     summary="Pass a ball on the left or right (or circle it) with a clearance, then rejoin.",
     needs=("nav", "tracks", "plan"),
+    declares=_declares,
+    declaration_kinds=(PassesObject,),
 )

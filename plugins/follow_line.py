@@ -11,7 +11,14 @@ from collections.abc import Iterator
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, CheckContext, Finding, Point
+from missionkit.engine.plugin import (
+    ActionSpec,
+    CheckContext,
+    Declaration,
+    Finding,
+    FollowsCourse,
+    Point,
+)
 
 from ._common import Underway, leg_findings
 
@@ -31,6 +38,11 @@ def _check(params: FollowLineParams, ctx: CheckContext) -> Iterator[Finding]:
         yield Finding(("end",), f.code, "`start` and `end` are the same point")
 
 
+def _declares(params: FollowLineParams) -> tuple[Declaration, ...]:
+    # The line A-B is the course (Task 2's): from `start` to `end`.
+    return (FollowsCourse((params.start, params.end), victory_radius_m=params.victory_radius),)
+
+
 ACTION = ActionSpec(
     name="follow_line",
     behaviour="missionkit_plugins.bt_legs:FollowLine",
@@ -38,4 +50,6 @@ ACTION = ActionSpec(
     summary="Follow one line from start to end with LOS guidance.",
     needs=("nav", "plan"),
     checker=_check,
+    declares=_declares,
+    declaration_kinds=(FollowsCourse,),
 )

@@ -17,7 +17,17 @@ from typing import Literal
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Angle, CheckContext, Finding, Length, Point
+from missionkit.engine.plugin import (
+    ActionSpec,
+    Angle,
+    CheckContext,
+    Declaration,
+    Finding,
+    FollowsCourse,
+    Length,
+    Point,
+    TakesUploadedWaypoints,
+)
 
 from ._common import Underway, leg_findings
 
@@ -52,6 +62,13 @@ def _check(params: FollowPathParams, ctx: CheckContext) -> Iterator[Finding]:
     yield from leg_findings(params.waypoints, "waypoints")
 
 
+def _declares(params: FollowPathParams) -> tuple[Declaration, ...]:
+    course = FollowsCourse(tuple(params.waypoints), victory_radius_m=params.victory_radius)
+    if params.from_ground_station:
+        return course, TakesUploadedWaypoints(param="waypoints")
+    return (course,)
+
+
 ACTION = ActionSpec(
     name="follow_path",
     behaviour="missionkit_plugins.bt_legs:FollowPath",
@@ -59,4 +76,6 @@ ACTION = ActionSpec(
     summary="Follow straight legs through waypoints with LOS guidance; corner strategy option.",
     needs=("nav", "plan"),
     checker=_check,
+    declares=_declares,
+    declaration_kinds=(FollowsCourse, TakesUploadedWaypoints),
 )

@@ -13,7 +13,15 @@ from collections.abc import Iterator
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, CheckContext, Colour, Finding, Length
+from missionkit.engine.plugin import (
+    ActionSpec,
+    CheckContext,
+    Colour,
+    Declaration,
+    Finding,
+    Length,
+    PassesGate,
+)
 
 from ._common import Underway
 
@@ -35,6 +43,10 @@ def _check(params: GateCenterParams, ctx: CheckContext) -> Iterator[Finding]:
         yield Finding(("max_width",), "geometry", "`max_width` must exceed `min_width`")
 
 
+def _declares(params: GateCenterParams) -> tuple[Declaration, ...]:
+    return (PassesGate(params.colour, params.min_width, params.max_width),)
+
+
 ACTION = ActionSpec(
     name="gate_center",
     behaviour="missionkit_plugins.bt_targets:GateCenter",
@@ -42,4 +54,6 @@ ACTION = ActionSpec(
     summary="Cross the gate of the two nearest balls of a colour, square through its middle.",
     needs=("nav", "tracks"),
     checker=_check,
+    declares=_declares,
+    declaration_kinds=(PassesGate,),
 )

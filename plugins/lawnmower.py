@@ -16,7 +16,16 @@ from typing import Literal
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Angle, CheckContext, Finding, Length, Point
+from missionkit.engine.plugin import (
+    ActionSpec,
+    Angle,
+    CheckContext,
+    Declaration,
+    Finding,
+    Length,
+    Point,
+    SweepsArea,
+)
 from missionkit.mission.geometry import polygon_area, self_intersection
 
 from ._common import Underway
@@ -113,6 +122,18 @@ def _check(params: LawnmowerParams, ctx: CheckContext) -> Iterator[Finding]:
         )
 
 
+def _declares(params: LawnmowerParams) -> tuple[Declaration, ...]:
+    start = params.area[(params.start_corner - 1) % len(params.area)]
+    return (
+        SweepsArea(
+            area=tuple(params.area),
+            start=start,
+            lane_spacing_m=lane_spacing(params),
+            footprint_m=params.footprint,
+        ),
+    )
+
+
 ACTION = ActionSpec(
     name="lawnmower",
     behaviour="missionkit_plugins.bt_legs:Lawnmower",
@@ -120,4 +141,6 @@ ACTION = ActionSpec(
     summary="Sweep a rectangle or polygon in lanes spaced by the sensor footprint.",
     needs=("nav", "plan"),
     checker=_check,
+    declares=_declares,
+    declaration_kinds=(SweepsArea,),
 )

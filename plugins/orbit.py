@@ -17,7 +17,14 @@ from typing import Literal
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Angle, Colour, Length
+from missionkit.engine.plugin import (
+    ActionSpec,
+    Angle,
+    CirclesTargets,
+    Colour,
+    Declaration,
+    Length,
+)
 
 from ._common import Underway
 
@@ -43,10 +50,16 @@ class OrbitParams(Underway):
     )
 
 
+def _declares(params: OrbitParams) -> tuple[Declaration, ...]:
+    return (CirclesTargets(params.colour, radius_m=params.radius, points=params.points),)
+
+
 ACTION = ActionSpec(
     name="orbit",
     behaviour="missionkit_plugins.bt_targets:Orbit",
     params=OrbitParams,
     summary="Circle the target ball on N points; marks it rescued when the circle closes.",
     needs=("nav", "tracks"),
+    declares=_declares,
+    declaration_kinds=(CirclesTargets,),
 )
