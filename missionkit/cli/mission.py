@@ -88,7 +88,7 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def cmd_plugins(args: argparse.Namespace) -> int:
-    from missionkit.mission.describe import describe_plugin
+    from missionkit.mission.describe import declares_line, describe_plugin
 
     specs, errors = _registry().load_all()
     described = [describe_plugin(s) for s in specs]
@@ -106,6 +106,8 @@ def cmd_plugins(args: argparse.Namespace) -> int:
                 unit = f" [{p['unit']}]" if p["unit"] else ""
                 default = "required" if p["required"] else f"default {p['default']}"
                 print(f"    {p['name']:<18} {p['type'] + unit:<22} {default:<22} {p['doc']}")
+            if d["declares"]:
+                print(f"    declares: {declares_line(d)}")
             print()
         for message in errors:
             print(f"error: {message}")

@@ -1,4 +1,5 @@
-"""Describe a plugin's params for people: name, type, unit, default, doc."""
+"""Describe a plugin for people: its params (name, type, unit, default, doc) and what it
+declares it does (the kinds of :mod:`missionkit.mission.declarations`)."""
 
 from __future__ import annotations
 
@@ -52,8 +53,24 @@ def describe_plugin(spec: ActionDecl) -> dict[str, Any]:
         "summary": spec.summary,
         "details": details.split("\n", 1)[1].strip() if "\n" in details else "",
         "needs": list(getattr(spec, "needs", ())),
+        "declares": [
+            {"kind": kind.__name__, "doc": _first_line(kind)} for kind in spec.declaration_kinds
+        ],
         "params": params,
     }
+
+
+def _first_line(kind: type) -> str:
+    doc = inspect.getdoc(kind) or ""
+    return doc.split("\n", 1)[0].strip().rstrip(".")
+
+
+def declares_line(described: dict[str, Any]) -> str:
+    """``SweepsArea (sweeps an area to search it), ...``: what a described plugin declares."""
+    return ", ".join(
+        f"{d['kind']} ({d['doc'][:1].lower() + d['doc'][1:]})" if d["doc"] else d["kind"]
+        for d in described.get("declares", ())
+    )
 
 
 def _is_colour(metadata: list[Any]) -> bool:
@@ -116,6 +133,9 @@ def plugins_markdown(described: list[dict[str, Any]]) -> str:
             out.append(d["details"] + "\n")
         if d["needs"]:
             out.append(f"Needs from the world: {', '.join(d['needs'])}.\n")
+        if d.get("declares"):
+            kinds = ", ".join(f"`{k['kind']}`" for k in d["declares"])
+            out.append(f"Declares ([what it does](#what-an-action-declares)): {kinds}.\n")
         if d["params"]:
             out.append("| param | type | unit | default | meaning |")
             out.append("|---|---|---|---|---|")

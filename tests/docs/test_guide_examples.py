@@ -10,7 +10,11 @@ from pathlib import Path
 import pytest
 
 from missionkit.engine.registry import Registry
+from missionkit.mission.declarations import SweepsArea
+from missionkit.mission.types import Point
 from missionkit.mission.validate import validate_text
+from missionkit.sim.layout import resolve_objects
+from missionkit.sim.world import world_from_mapping
 from missionkit.testing import Scenario, run_mission
 from missionkit.testing.contract import check_plugin_contract
 
@@ -36,35 +40,52 @@ def spiral_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
         del sys.modules[mod]
 
 
+SPIRAL_MISSION = textwrap.dedent(
+    """\
+    version: 1
+    mission: spiral_search
+    description: spiral out from a datum
+    origin: {lat: 22.0, lon: 113.0}
+    initial: idle
+    states:
+      idle: {description: wait, action: stop}
+      search:
+        description: spiral
+        action: {spiral: {centre: {x: 30, y: 0}, turns: 2, spacing: 8 m}}
+      done: {description: finished, action: stop, final: true}
+    transitions:
+      - {from: idle, to: search, on: start}
+      - {from: search, to: done, when: done}
+    """
+)
+
+
 def test_the_spiral_plugin_keeps_the_contract_and_runs(spiral_package) -> None:
     from my_search.spiral import ACTION  # type: ignore[import-not-found]
 
     check_plugin_contract(ACTION)
     registry = Registry.of(ACTION, *Registry.discover().load_all()[0])
-    mission = validate_text(
-        textwrap.dedent(
-            """\
-            version: 1
-            mission: spiral_search
-            description: spiral out from a datum
-            origin: {lat: 22.0, lon: 113.0}
-            initial: idle
-            states:
-              idle: {description: wait, action: stop}
-              search:
-                description: spiral
-                action: {spiral: {centre: {x: 30, y: 0}, turns: 2, spacing: 8 m}}
-              done: {description: finished, action: stop, final: true}
-            transitions:
-              - {from: idle, to: search, on: start}
-              - {from: search, to: done, when: done}
-            """
-        ),
-        registry,
-    ).mission
+    mission = validate_text(SPIRAL_MISSION, registry).mission
     assert mission is not None
     trace = run_mission(mission, Scenario(duration_s=300.0), registry=registry)
     assert trace.state_sequence == ["idle", "search", "done"] and trace.faults == []
+
+
+def test_the_spiral_declares_its_sweep_and_gets_a_task3_layout(spiral_package) -> None:
+    from my_search.spiral import ACTION
+
+    registry = Registry.of(ACTION, *Registry.discover().load_all()[0])
+    mission = validate_text(SPIRAL_MISSION, registry).mission
+    assert mission is not None
+    ((state, sweep),) = mission.declared(SweepsArea)
+    corners = [(p.x, p.y) for p in sweep.area]
+    assert state == "search" and corners == [(14, -16), (46, -16), (46, 16), (14, 16)]
+    assert sweep.start == Point(x=30, y=0) and sweep.lane_spacing_m == 8.0
+    world = world_from_mapping({"name": "spiral", "sea_state": "calm",
+                                "layout": {"generator": "task3"}})
+    balls = resolve_objects(world, mission, 0)
+    assert len(balls) >= 4
+    assert all(17 <= b.x_m <= 43 and -13 <= b.y_m <= 13 for b in balls)  # 3 m inside
 
 
 def test_the_testing_guide_example_passes(monkeypatch: pytest.MonkeyPatch) -> None:
