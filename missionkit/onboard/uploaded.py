@@ -1,9 +1,11 @@
 """A waypoint list uploaded from the ground station, turned into the mission to run.
 
-The list becomes the plan of the mission's path state that declares it takes one
-(a `follow_path` with `from_ground_station: true`); a mission without such a
-state is replaced by a plain waypoint mission: wait for start, follow the
-points, stop.
+The list becomes the plan of every action that declares it takes one
+(:class:`~missionkit.mission.declarations.TakesUploadedWaypoints`: a `follow_path` with
+`from_ground_station: true`, or any plugin that declares it), in the param the
+declaration names; the action's declarations are made again from its new params. A
+mission without such an action is replaced by a plain waypoint mission: wait for
+start, follow the points, stop.
 """
 
 from __future__ import annotations
@@ -12,7 +14,8 @@ import dataclasses
 from collections.abc import Sequence
 
 from missionkit.engine.registry import Registry
-from missionkit.mission.model import Mission, PluginAction
+from missionkit.mission.declarations import TakesUploadedWaypoints
+from missionkit.mission.model import Action, CompositeAction, Mission, PluginAction
 from missionkit.mission.types import Point
 from missionkit.mission.validate import validate_text
 
@@ -22,25 +25,49 @@ XY = tuple[float, float]
 def mission_with_waypoints(
     mission: Mission, points: Sequence[XY], registry: Registry | None = None
 ) -> Mission:
-    """The mission to run with the uploaded ``points`` (local x north, y east metres)."""
+    """The mission to run with the uploaded ``points`` (local x north, y east metres).
+
+    Raises:
+        ValueError: The plugin of an action that takes the points is not installed,
+            or cannot declare what it does with them.
+    """
+    if not mission.declared(TakesUploadedWaypoints):
+        return waypoint_mission(mission, points, registry)
+    registry = registry or Registry.discover()
+    uploaded = [Point(x=x, y=y) for x, y in points]
     states = dict(mission.states)
-    replaced = False
     for name, state in mission.states.items():
-        action = state.action
-        if (
-            isinstance(action, PluginAction)
-            and action.plugin == "follow_path"
-            and getattr(action.params, "from_ground_station", False)
-        ):
-            params = action.params.model_copy(
-                update={"waypoints": [Point(x=x, y=y) for x, y in points]}
-            )
-            states[name] = dataclasses.replace(state, action=dataclasses.replace(
-                action, params=params))
-            replaced = True
-    if replaced:
-        return dataclasses.replace(mission, states=states)
-    return waypoint_mission(mission, points, registry)
+        changed = {
+            key: _with_waypoints(action, uploaded, registry)
+            for key in ("action", "on_enter", "on_exit")
+            if (action := getattr(state, key)) is not None
+        }
+        if any(new is not getattr(state, key) for key, new in changed.items()):
+            states[name] = dataclasses.replace(state, **changed)  # type: ignore[arg-type]
+    return dataclasses.replace(mission, states=states)
+
+
+def _with_waypoints(action: Action, points: list[Point], registry: Registry) -> Action:
+    """``action`` with ``points`` in every leaf that takes uploaded waypoints (the same
+    object when none does)."""
+    if isinstance(action, CompositeAction):
+        children = tuple(_with_waypoints(c, points, registry) for c in action.children)
+        if all(new is old for new, old in zip(children, action.children, strict=True)):
+            return action
+        return dataclasses.replace(action, children=children)
+    takes = [d for d in action.declarations if isinstance(d, TakesUploadedWaypoints)]
+    if not takes:
+        return action
+    params = action.params.model_copy(update={d.param: points for d in takes})
+    spec = registry.get(action.plugin)
+    if spec is None:
+        raise ValueError(f"uploaded waypoints: action plugin `{action.plugin}` is not installed")
+    try:
+        declarations = tuple(spec.declarations(params))
+    except Exception as exc:
+        raise ValueError(f"uploaded waypoints: plugin `{action.plugin}` cannot declare what "
+                         f"it does with them: {type(exc).__name__}: {exc}") from exc
+    return PluginAction(action.plugin, params, action.path, declarations)
 
 
 def waypoint_mission(

@@ -1,37 +1,50 @@
-"""What the scorers read of a validated mission: expected actions, colours, course, limits.
+"""What the scorers read of a validated mission: expected passes, colours, course, limits.
 
-Only the mission's data is read (``mission.states[...]`` with their plugin actions and
-params, ``mission.limits``, ``mission.guidance``); nothing here runs the engine. Each
-helper returns None (or an empty list) when the mission does not say, and the scorer
-then falls back on the run's own data or a documented default.
+Only the mission's data is read: what its actions declare they do
+(``mission.declared(kind)``, :mod:`missionkit.mission.declarations`), its ``limits``
+and ``guidance``; never a plugin's name, and nothing here runs the engine. So a
+third-party plugin that declares a sweep or a circling is scored as one. Each helper
+returns None (or an empty list) when the mission does not say, and the scorer then
+falls back on the run's own data or a documented default.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
 
+from missionkit.mission.declarations import (
+    ApproachesTargets,
+    CirclesTargets,
+    FollowsCourse,
+    PassesGate,
+    PassesObject,
+    SweepsArea,
+)
 from missionkit.mission.model import Mission
+from missionkit.mission.types import Point
 
 __all__ = [
-    "ExpectedAction",
+    "ExpectedPass",
+    "approach_states",
+    "circled_colour",
     "course_line",
-    "expected_avoid_actions",
-    "follow_path_waypoints",
-    "plugin_colour",
-    "plugin_states",
+    "course_waypoints",
+    "expected_passes",
+    "gate_colour",
+    "sweep_states",
     "time_limit_s",
 ]
 
+XY = tuple[float, float]
+
 
 @dataclass(frozen=True, slots=True)
-class ExpectedAction:
-    """One ``avoid`` action of the mission, in state order.
+class ExpectedPass:
+    """One declared pass of an object (:class:`PassesObject`), in state order.
 
     Attributes:
-        state: Name of the state running it.
+        state: Name of the state whose action passes it.
         side: ``left``, ``right`` or ``around``.
         colour: Colour of the ball it acts on.
     """
@@ -41,76 +54,60 @@ class ExpectedAction:
     colour: str
 
 
-def _walk(action: Any) -> Iterator[Any]:
-    if action is None:
-        return
-    children = getattr(action, "children", None)
-    if children is not None:
-        for child in children:
-            yield from _walk(child)
-    elif getattr(action, "plugin", None) is not None:
-        yield action
+def expected_passes(mission: Mission) -> list[ExpectedPass]:
+    """The mission's declared passes in state order (Task 2's left / around / right)."""
+    return [ExpectedPass(name, d.side, d.colour) for name, d in mission.declared(PassesObject)]
 
 
-def plugin_states(mission: Mission, plugin: str) -> list[tuple[str, Any]]:
-    """``(state name, params)`` of every state whose action uses ``plugin``, in order."""
-    out = []
-    for name, state in mission.states.items():
-        for leaf in _walk(state.action):
-            if leaf.plugin == plugin:
-                out.append((name, leaf.params))
-    return out
+def gate_colour(mission: Mission | None) -> str | None:
+    """Colour of the mission's first declared gate (:class:`PassesGate`), or None."""
+    gates = mission.declared(PassesGate) if mission is not None else []
+    return gates[0][1].colour if gates else None
 
 
-def expected_avoid_actions(mission: Mission) -> list[ExpectedAction]:
-    """The mission's ``avoid`` actions in state order (Task 2's left / around / right)."""
-    return [
-        ExpectedAction(name, str(getattr(p, "side", "")), str(getattr(p, "colour", "")))
-        for name, p in plugin_states(mission, "avoid")
-    ]
+def circled_colour(mission: Mission | None) -> str | None:
+    """Colour of the balls the mission first declares it circles (:class:`CirclesTargets`)."""
+    circles = mission.declared(CirclesTargets) if mission is not None else []
+    return circles[0][1].colour if circles else None
 
 
-def plugin_colour(mission: Mission | None, plugin: str) -> str | None:
-    """The ``colour`` param of the first state using ``plugin`` (None if there is none)."""
-    if mission is None:
-        return None
-    for _, params in plugin_states(mission, plugin):
-        colour = getattr(params, "colour", None)
-        if isinstance(colour, str):
-            return colour
-    return None
+def approach_states(mission: Mission) -> set[str]:
+    """States whose actions approach target balls (:class:`ApproachesTargets`)."""
+    return {name for name, _ in mission.declared(ApproachesTargets)}
 
 
-def _xy(point: Any) -> tuple[float, float]:
+def sweep_states(mission: Mission) -> set[str]:
+    """States whose actions sweep an area (:class:`SweepsArea`)."""
+    return {name for name, _ in mission.declared(SweepsArea)}
+
+
+def _xy(point: Point) -> XY:
     return float(point.x), float(point.y)
 
 
-def course_line(mission: Mission | None) -> tuple[tuple[float, float], tuple[float, float]] | None:
-    """Start and end of the mission's first ``follow_line`` (Task 2's line A -> B)."""
+def course_line(mission: Mission | None) -> tuple[XY, XY] | None:
+    """First to last waypoint of the mission's first declared course (Task 2's line A -> B).
+
+    Courses that end where they start are passed over (they give no direction).
+    """
     if mission is None:
         return None
-    for _, params in plugin_states(mission, "follow_line"):
-        start, end = getattr(params, "start", None), getattr(params, "end", None)
-        if start is not None and end is not None:
-            a, b = _xy(start), _xy(end)
-            if a != b:
-                return a, b
+    for _, course in mission.declared(FollowsCourse):
+        a, b = _xy(course.waypoints[0]), _xy(course.waypoints[-1])
+        if a != b:
+            return a, b
     return None
 
 
-def follow_path_waypoints(
-    mission: Mission | None,
-) -> tuple[tuple[tuple[float, float], ...], float] | None:
-    """Waypoints and victory radius of the mission's first ``follow_path`` (Task 1)."""
+def course_waypoints(mission: Mission | None) -> tuple[tuple[XY, ...], float] | None:
+    """Waypoints and victory radius of the mission's first declared course (Task 1)."""
     if mission is None:
         return None
-    for _, params in plugin_states(mission, "follow_path"):
-        wps = getattr(params, "waypoints", None)
-        if wps:
-            radius = getattr(params, "victory_radius", None)
-            if radius is None:
-                radius = mission.guidance.victory_radius
-            return tuple(_xy(p) for p in wps), float(radius)
+    for _, course in mission.declared(FollowsCourse):
+        radius = course.victory_radius_m
+        if radius is None:
+            radius = mission.guidance.victory_radius
+        return tuple(_xy(p) for p in course.waypoints), float(radius)
     return None
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from missionkit.mission.model import Mission
 
 from .common import Figure, TaskScore, completion_failures
-from .mission_info import follow_path_waypoints, time_limit_s
+from .mission_info import course_waypoints, time_limit_s
 from .record import RunRecord, ScoringError
 
 __all__ = ["score_task1", "waypoints_in_order"]
@@ -65,13 +65,13 @@ def score_task1(record: RunRecord, mission: Mission | None = None) -> TaskScore:
 
     Args:
         record: The run.
-        mission: The mission (its ``follow_path`` waypoints); without it the run's
-            first planned path is used.
+        mission: The mission (the waypoints of its first declared course,
+            ``FollowsCourse``); without one the run's first planned path is used.
 
     Raises:
         ScoringError: Neither the mission nor the run has a path.
     """
-    found = follow_path_waypoints(mission)
+    found = course_waypoints(mission)
     if found is None:
         if not record.paths:
             raise ScoringError(f"{record.source}: task 1: no path in the mission or the run")

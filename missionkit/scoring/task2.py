@@ -1,16 +1,19 @@
 """Task 2 scorer: navigating around the obstacles (paper section 3.5.2, Fig. 15, 19).
 
-The course is the mission's line A -> B (its first ``follow_line``; without one, start
-gate centre -> end gate centre, or the track's first to last point). Balls are placed
-along it by their distance along the course.
+The mission says what it expects through what its actions declare
+(:mod:`missionkit.mission.declarations`), whichever plugins they are. The course is the
+mission's line A -> B (its first declared course, ``FollowsCourse``, from its first to
+its last waypoint; without one, start gate centre -> end gate centre, or the track's
+first to last point). Balls are placed along it by their distance along the course.
 
-- Gates: the balls of role ``gate`` (or, without a role, of the mission's
-  ``gate_center`` colour, default black), in order along the course: the first two make
-  the start gate, the last two the end gate. A gate is crossed when the track crosses
-  the segment between its two balls' centres travelling along the course.
-- Obstacles: balls of role ``obstacle`` (or, without a role, of the ``avoid`` actions'
-  colour), in order along the course, matched one to one with the mission's ``avoid``
-  actions in state order. What the boat did at each: ``around`` if it made one full
+- Gates: the balls of role ``gate`` (or, without a role, of the colour of the mission's
+  first declared gate, ``PassesGate``, default black), in order along the course: the
+  first two make the start gate, the last two the end gate. A gate is crossed when the
+  track crosses the segment between its two balls' centres travelling along the course.
+- Obstacles: balls of role ``obstacle`` (or, without a role, of the colours of the
+  declared passes, ``PassesObject``), in order along the course, matched one to one
+  with the mission's declared passes (its avoid actions) in state order. What the boat
+  did at each: ``around`` if it made one full
   circle round it (:func:`~missionkit.scoring.geometry.winding`, within 10 m), else
   ``left`` / ``right``: its side of the ball at its first forward crossing, within
   10 m, of the line through the ball perpendicular to the course
@@ -33,7 +36,7 @@ from missionkit.mission.model import Mission
 
 from .common import Figure, TaskScore, ball_contacts, completion_failures, pick_balls
 from .geometry import Crossing, line_crossings, passes, winding
-from .mission_info import course_line, expected_avoid_actions, plugin_colour, time_limit_s
+from .mission_info import course_line, expected_passes, gate_colour, time_limit_s
 from .record import Ball, RunRecord, ScoringError
 
 __all__ = ["DEFAULT_GATE_COLOUR", "ObstacleResult", "observed_action", "score_task2"]
@@ -123,7 +126,7 @@ def score_task2(record: RunRecord, mission: Mission | None = None) -> TaskScore:
 
     Args:
         record: The run.
-        mission: The mission: its ``avoid`` actions give the expected actions.
+        mission: The mission: its declared passes give the expected actions.
 
     Raises:
         ScoringError: No mission (the expected actions come from it), or no course.
@@ -131,9 +134,9 @@ def score_task2(record: RunRecord, mission: Mission | None = None) -> TaskScore:
     if mission is None:
         raise ScoringError(f"{record.source}: task 2 needs the mission (its avoid actions "
                            "are the expected ones)")
-    expected = expected_avoid_actions(mission)
-    gate_colour = plugin_colour(mission, "gate_center") or DEFAULT_GATE_COLOUR
-    gates = pick_balls(record.objects, "gate", [gate_colour])
+    expected = expected_passes(mission)
+    gates_colour = gate_colour(mission) or DEFAULT_GATE_COLOUR
+    gates = pick_balls(record.objects, "gate", [gates_colour])
     obstacles = pick_balls(record.objects, "obstacle", {e.colour for e in expected})
     origin, course = _course(record, mission, gates)
     cx, cy = math.cos(course), math.sin(course)
@@ -149,7 +152,7 @@ def score_task2(record: RunRecord, mission: Mission | None = None) -> TaskScore:
     gate_times = []
     if len(gates) < 4:
         failures.append(f"gates: found {len(gates)} gate ball(s) (role gate or colour "
-                        f"{gate_colour}), need 2 for each of the start and end gates")
+                        f"{gates_colour}), need 2 for each of the start and end gates")
     for name, pair in (("start gate", (gates[0], gates[1]) if len(gates) >= 4 else None),
                        ("end gate", (gates[-2], gates[-1]) if len(gates) >= 4 else None)):
         key = name.replace(" ", "_")

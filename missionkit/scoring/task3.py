@@ -1,7 +1,8 @@
 """Task 3 scorer: rescuing the drowning (paper section 3.5, Tables 1-2, Fig. 16, 20).
 
-- Yellow balls (role ``target``, or without a role the colour of the mission's ``orbit``
-  action, default yellow): a ball is rescued when the track made one full circle round
+- Yellow balls (role ``target``, or without a role the colour of the balls the mission
+  first declares it circles, ``CirclesTargets``, default yellow): a ball is rescued when
+  the track made one full circle round
   it (:func:`~missionkit.scoring.geometry.winding`: one stretch within 10 m turning 2*pi;
   the sweep's lanes going by turn less than pi and do not count).
 - Black balls (role ``hazard``, or without a role colour black): hull contacts (each
@@ -9,8 +10,13 @@
   :data:`NEAR_MISS_M` without contact) and the smallest clearance.
 - The hull touching a yellow ball (running the person over) is counted too and fails.
 - Lost-ball events: the paper's S3 -> S4 failure (Fig. 20b), the approach giving up
-  because the ball's position was lost: transitions from an ``approach`` state back to a
-  sweep (``lawnmower``) state; without a mission, S3 -> S1.
+  because the ball's position was lost: transitions from a state that approaches target
+  balls (its action declares ``ApproachesTargets``) back to one that sweeps
+  (``SweepsArea``); without a mission, or one that declares neither, S3 -> S1.
+
+What the mission expects comes from what its actions declare
+(:mod:`missionkit.mission.declarations`), never from plugin names, so a third-party
+sweep or rescue plugin is scored as one.
 - Time: the run's duration against the mission's time limit.
 
 Passes when every yellow ball was circled, no black ball (nor yellow one) was touched,
@@ -25,7 +31,7 @@ from missionkit.mission.model import Mission
 
 from .common import Figure, TaskScore, ball_contacts, completion_failures, pick_balls
 from .geometry import winding
-from .mission_info import plugin_colour, plugin_states, time_limit_s
+from .mission_info import approach_states, circled_colour, sweep_states, time_limit_s
 from .record import RunRecord
 
 __all__ = ["DEFAULT_HAZARD_COLOUR", "DEFAULT_TARGET_COLOUR", "NEAR_MISS_M", "score_task3"]
@@ -38,8 +44,7 @@ DEFAULT_HAZARD_COLOUR = "black"
 
 def _lost_ball_events(record: RunRecord, mission: Mission | None) -> list[float]:
     if mission is not None:
-        approach = {name for name, _ in plugin_states(mission, "approach")}
-        sweep = {name for name, _ in plugin_states(mission, "lawnmower")}
+        approach, sweep = approach_states(mission), sweep_states(mission)
     else:
         approach, sweep = set(), set()
     if not approach or not sweep:
@@ -54,7 +59,7 @@ def score_task3(record: RunRecord, mission: Mission | None = None) -> TaskScore:
         record: The run.
         mission: The mission (target colour, states, time limit); optional.
     """
-    target_colour = plugin_colour(mission, "orbit") or DEFAULT_TARGET_COLOUR
+    target_colour = circled_colour(mission) or DEFAULT_TARGET_COLOUR
     limit = time_limit_s(mission)
     failures = completion_failures(record, limit)
     targets = pick_balls(record.objects, "target", [target_colour])

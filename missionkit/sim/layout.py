@@ -6,9 +6,14 @@ the run's seed. The same world, mission and seed always give the same balls, bit
 bit; the layout draws from its own stream (``default_rng([seed, LAYOUT_SALT])``), so it
 is independent of the sea's, which the simulator seeds with ``seed`` alone.
 
-The course stays in the mission: the ``task2`` generator reads line A-B from the
-mission's first ``follow_line`` action, ``task3`` the rescue area from its
-``lawnmower`` action. The settings and their defaults are in
+The course stays in the mission, as its actions declare it
+(:mod:`missionkit.mission.declarations`), whichever plugins they are: the ``task2``
+generator lays its gates and obstacles along the first declared course
+(:class:`FollowsCourse`, its first to its last waypoint: line A-B), in the colours and
+number of the declared gate (:class:`PassesGate`) and passes (:class:`PassesObject`);
+``task3`` lays its balls in the first declared sweep's area (:class:`SweepsArea`),
+the targets in the colour of the declared circling (:class:`CirclesTargets`). The
+settings and their defaults are in
 :mod:`missionkit.sim.layout_rules`; the rules each generator keeps are in
 docs/simulator.md ("Layouts"). Layouts are rejection-sampled within a bounded number of
 tries; when the rules cannot be met, the error names the rule broken most often.
@@ -18,12 +23,20 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
+from missionkit.mission.declarations import (
+    CirclesTargets,
+    Declaration,
+    FollowsCourse,
+    PassesGate,
+    PassesObject,
+    SweepsArea,
+)
 from missionkit.mission.geometry import point_in_polygon
 from missionkit.sim.layout_rules import (
     NoLayout,
@@ -34,7 +47,7 @@ from missionkit.sim.layout_rules import (
 from missionkit.sim.world import World, WorldError, WorldObject
 
 if TYPE_CHECKING:
-    from missionkit.mission.model import Action, Mission, PluginAction
+    from missionkit.mission.model import Mission
 
 __all__ = ["LAYOUT_SALT", "Ball", "resolve_objects"]
 
@@ -42,6 +55,7 @@ __all__ = ["LAYOUT_SALT", "Ball", "resolve_objects"]
 LAYOUT_SALT = 0x6C61796F7574  # "layout"
 
 XY = tuple[float, float]
+_D = TypeVar("_D", bound=Declaration)
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,24 +117,9 @@ def resolve_objects(world: World, mission: Mission | None, seed: int) -> tuple[W
 # --- reading the mission ---------------------------------------------------------
 
 
-def _leaves(action: Action | None) -> Iterator[PluginAction]:
-    if action is None:
-        return
-    children = getattr(action, "children", None)
-    if children is not None:
-        for child in children:
-            yield from _leaves(child)
-    else:
-        yield action  # type: ignore[misc]
-
-
-def _actions(mission: Mission, plugin: str) -> list[Any]:
-    """The params of every ``plugin`` action of the mission, in file order."""
-    out: list[Any] = []
-    for state in mission.states.values():
-        for action in (state.action, state.on_enter, state.on_exit):
-            out.extend(a.params for a in _leaves(action) if a.plugin == plugin)
-    return out
+def _declared(mission: Mission, kind: type[_D]) -> list[_D]:
+    """Every declaration of ``kind`` the mission's actions make, in file order."""
+    return [d for _, d in mission.declared(kind)]
 
 
 def _clearances(mission: Mission) -> dict[str, float]:
@@ -161,21 +160,27 @@ def _mm(value: float) -> float:
 
 
 def _task2(where: str, s: Task2Layout, mission: Mission, rng: np.random.Generator) -> list[Ball]:
-    lines = _actions(mission, "follow_line")
+    lines = [
+        (first, last)
+        for course in _declared(mission, FollowsCourse)
+        for first, last in [(course.waypoints[0], course.waypoints[-1])]
+        if first.as_tuple() != last.as_tuple()
+    ]
     if not lines:
         raise WorldError(
-            f"{where}: generator task2 needs a follow_line action in mission {mission.name} "
-            "(its line A-B is the course)"
+            f"{where}: generator task2 needs a course in mission {mission.name}, but no "
+            "action declares one (FollowsCourse: from its first to its last waypoint is "
+            "line A-B)"
         )
-    a = (float(lines[0].start.x), float(lines[0].start.y))
-    b = (float(lines[0].end.x), float(lines[0].end.y))
+    a = (float(lines[0][0].x), float(lines[0][0].y))
+    b = (float(lines[0][1].x), float(lines[0][1].y))
     length = math.dist(a, b)
     t = ((b[0] - a[0]) / length, (b[1] - a[1]) / length)
     n = (-t[1], t[0])  # to starboard of A->B
-    avoids = _actions(mission, "avoid")
-    colour = str(avoids[0].colour) if avoids else "yellow"
-    count = s.obstacles if s.obstacles is not None else (len(avoids) if avoids else 3)
-    gates = _actions(mission, "gate_center")
+    passes = _declared(mission, PassesObject)
+    colour = str(passes[0].colour) if passes else "yellow"
+    count = s.obstacles if s.obstacles is not None else (len(passes) if passes else 3)
+    gates = _declared(mission, PassesGate)
     gate_colour = str(gates[0].colour) if gates else "black"
     clearance = _clearances(mission).get(gate_colour, 0.0)
     fence = _geofence(mission)
@@ -189,13 +194,13 @@ def _task2(where: str, s: Task2Layout, mission: Mission, rng: np.random.Generato
             f"{s.gate_margin_m:g}): make it at least {2 * (clearance + s.gate_margin_m):g} m"
         )
     if gates:
-        lo_w, hi_w = float(gates[0].min_width), float(gates[0].max_width)
+        lo_w, hi_w = float(gates[0].min_width_m), float(gates[0].max_width_m)
         if s.gate_width_min_m < lo_w or s.gate_width_max_m > hi_w:
             field = "gate_width_min_m" if s.gate_width_min_m < lo_w else "gate_width_max_m"
             raise WorldError(
                 f"{where}.{field}: gates of {s.gate_width_min_m:g}-"
-                f"{s.gate_width_max_m:g} m, but the mission's gate_center takes "
-                f"{lo_w:g}-{hi_w:g} m"
+                f"{s.gate_width_max_m:g} m, but the mission's gate (PassesGate) "
+                f"takes {lo_w:g}-{hi_w:g} m"
             )
     if s.gate_offset_max_m >= half * math.cos(math.radians(s.gate_skew_max_deg)):
         raise WorldError(
@@ -263,17 +268,17 @@ def _task2(where: str, s: Task2Layout, mission: Mission, rng: np.random.Generato
 
 def _task3(where: str, s: Task3Layout, mission: Mission, placed: Sequence[WorldObject],
            rng: np.random.Generator) -> list[Ball]:
-    sweeps = _actions(mission, "lawnmower")
+    sweeps = _declared(mission, SweepsArea)
     if not sweeps:
         raise WorldError(
-            f"{where}: generator task3 needs a lawnmower action in mission {mission.name} "
-            "(its area is the rescue area)"
+            f"{where}: generator task3 needs a sweep in mission {mission.name}, but no "
+            "action declares one (SweepsArea: its area is the rescue area)"
         )
     area = [(float(p.x), float(p.y)) for p in sweeps[0].area]
-    corner = area[(int(sweeps[0].start_corner) - 1) % len(area)]
-    orbits = _actions(mission, "orbit")
-    target_colour = str(orbits[0].colour) if orbits else "yellow"
-    radius = float(orbits[0].radius) if orbits else 0.0
+    corner = (float(sweeps[0].start.x), float(sweeps[0].start.y))
+    circles = _declared(mission, CirclesTargets)
+    target_colour = str(circles[0].colour) if circles else "yellow"
+    radius = float(circles[0].radius_m) if circles else 0.0
     clear = _clearances(mission)
     fence = _geofence(mission)
     n_targets = int(rng.integers(s.targets_min, s.targets_max + 1))

@@ -204,10 +204,11 @@ def test_bad_layout_fields_name_the_world_and_field(
 
 
 def test_a_mission_without_the_course_is_an_error(missions: dict[str, Mission]) -> None:
-    with pytest.raises(WorldError, match=r"task2 needs a follow_line action in mission "
-                                         r"task3_rescue"):
+    with pytest.raises(WorldError, match=r"task2 needs a course in mission task3_rescue, but "
+                                         r"no action declares one \(FollowsCourse"):
         resolve_objects(world({"generator": "task2"}), missions["task3"], 0)
-    with pytest.raises(WorldError, match=r"task3 needs a lawnmower action in mission task1_path"):
+    with pytest.raises(WorldError, match=r"task3 needs a sweep in mission task1_path, but no "
+                                         r"action declares one \(SweepsArea"):
         resolve_objects(world({"generator": "task3"}), missions["task1"], 0)
     with pytest.raises(WorldError, match=r"needs the mission's course"):
         resolve_objects(world({"generator": "task3"}), None, 0)
