@@ -36,7 +36,7 @@ __all__ = [
     "DiffFrame",
     "FrameCodec",
     "FrameConfig",
-    "FrameError",
+    "MqttFrameError",
     "decode_battery_voltage",
     "decode_mode",
     "encode_mode",
@@ -50,7 +50,7 @@ PRIORITY_AUTONOMY = 100
 PRIORITY_REMOTE = 255
 
 
-class FrameError(ValueError):
+class MqttFrameError(ValueError):
     """A frame that cannot be encoded or a payload that cannot be decoded."""
 
 
@@ -75,17 +75,17 @@ class FrameConfig(BaseModel):
 
 def _check_unit(value: float, name: str, where: str) -> float:
     if not isinstance(value, numbers.Real) or isinstance(value, bool):
-        raise FrameError(f"{where}: {name} must be a number, got {type(value).__name__}")
+        raise MqttFrameError(f"{where}: {name} must be a number, got {type(value).__name__}")
     if not math.isfinite(value):
-        raise FrameError(f"{where}: {name} is {value}, must be finite")
+        raise MqttFrameError(f"{where}: {name} is {value}, must be finite")
     if not -1.0 <= value <= 1.0:
-        raise FrameError(f"{where}: {name} = {value} out of [-1, 1]")
+        raise MqttFrameError(f"{where}: {name} = {value} out of [-1, 1]")
     return float(value)
 
 
 def _check_priority(value: int, where: str) -> int:
     if not isinstance(value, numbers.Integral) or isinstance(value, bool) or not 0 <= value <= 255:
-        raise FrameError(f"{where}: priority {value!r} must be an integer in [0, 255]")
+        raise MqttFrameError(f"{where}: priority {value!r} must be an integer in [0, 255]")
     return int(value)
 
 
@@ -173,33 +173,33 @@ class FrameCodec:
         """Parse a /Ctrl payload.
 
         Raises:
-            FrameError: Wrong length, NaN or out-of-range values.
+            MqttFrameError: Wrong length, NaN or out-of-range values.
         """
         speed, turn, priority = self._unpack(self._ctrl, payload, "/Ctrl")
         try:
             return CtrlFrame(speed, turn, int(priority))
-        except FrameError as err:
-            raise FrameError(f"/Ctrl payload {payload.hex()}: {err}") from None
+        except MqttFrameError as err:
+            raise MqttFrameError(f"/Ctrl payload {payload.hex()}: {err}") from None
 
     def decode_diff(self, payload: bytes) -> DiffFrame:
         """Parse a /Diff payload into missionkit's sign convention.
 
         Raises:
-            FrameError: Wrong length, NaN or out-of-range values.
+            MqttFrameError: Wrong length, NaN or out-of-range values.
         """
         values = self._unpack(self._diff, payload, "/Diff")
         priority = int(values[2]) if self.config.diff_has_priority else PRIORITY_AUTONOMY
         try:
             return DiffFrame(self._sign * values[0] + 0.0, self._sign * values[1] + 0.0, priority)
-        except FrameError as err:
-            raise FrameError(f"/Diff payload {payload.hex()}: {err}") from None
+        except MqttFrameError as err:
+            raise MqttFrameError(f"/Diff payload {payload.hex()}: {err}") from None
 
     @staticmethod
     def _unpack(layout: struct.Struct, payload: bytes, topic: str) -> tuple[float, ...]:
         if not isinstance(payload, bytes | bytearray | memoryview):
-            raise FrameError(f"{topic} payload must be bytes, got {type(payload).__name__}")
+            raise MqttFrameError(f"{topic} payload must be bytes, got {type(payload).__name__}")
         if len(payload) != layout.size:
-            raise FrameError(f"{topic} payload is {len(payload)} bytes, expected {layout.size}")
+            raise MqttFrameError(f"{topic} payload is {len(payload)} bytes, expected {layout.size}")
         return layout.unpack(bytes(payload))
 
 
@@ -231,7 +231,7 @@ def decode_mode(payload: bytes) -> ControlMode:
     JSON ``{"mode": "auto"|"remote"}`` (also ``autonomous``, ``rc``, ``manual``).
 
     Raises:
-        FrameError: Anything else.
+        MqttFrameError: Anything else.
     """
     if len(payload) == 1:
         value = payload[0]
@@ -239,16 +239,16 @@ def decode_mode(payload: bytes) -> ControlMode:
             return ControlMode(value)
         if value in (0x30, 0x31):
             return ControlMode(value - 0x30)
-        raise FrameError(f"mode byte 0x{value:02x} is neither 0 (auto) nor 1 (remote)")
+        raise MqttFrameError(f"mode byte 0x{value:02x} is neither 0 (auto) nor 1 (remote)")
     if len(payload) > 256:
-        raise FrameError(f"mode payload of {len(payload)} bytes is too long")
+        raise MqttFrameError(f"mode payload of {len(payload)} bytes is too long")
     try:
         message = json.loads(bytes(payload).decode("utf-8"))
     except (UnicodeDecodeError, ValueError):
-        raise FrameError(f"mode payload {bytes(payload)[:40]!r} is not a byte or JSON") from None
+        raise MqttFrameError(f"mode payload {bytes(payload)[:40]!r} is not a byte or JSON") from None
     name = message.get("mode") if isinstance(message, dict) else None
     if not isinstance(name, str) or name.lower() not in _MODE_NAMES:
-        raise FrameError(f"mode payload {bytes(payload)[:40]!r}: 'mode' must be auto or remote")
+        raise MqttFrameError(f"mode payload {bytes(payload)[:40]!r}: 'mode' must be auto or remote")
     return _MODE_NAMES[name.lower()]
 
 
@@ -257,7 +257,7 @@ def decode_battery_voltage(payload: bytes, config: FrameConfig | None = None) ->
     byte order.
 
     Raises:
-        FrameError: Not a finite voltage in [0, 1000] V.
+        MqttFrameError: Not a finite voltage in [0, 1000] V.
     """
     order = "<" if (config or FrameConfig()).byte_order == "little" else ">"
     volts: float
@@ -272,7 +272,7 @@ def decode_battery_voltage(payload: bytes, config: FrameConfig | None = None) ->
         else:
             raise ValueError(raw)
     except (UnicodeDecodeError, ValueError, struct.error):
-        raise FrameError(f"battery payload {bytes(payload)[:40]!r} is not a voltage") from None
+        raise MqttFrameError(f"battery payload {bytes(payload)[:40]!r} is not a voltage") from None
     if not math.isfinite(volts) or not 0.0 <= volts <= 1000.0:
-        raise FrameError(f"battery voltage {volts} out of [0, 1000] V")
+        raise MqttFrameError(f"battery voltage {volts} out of [0, 1000] V")
     return volts

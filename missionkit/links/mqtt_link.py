@@ -31,7 +31,7 @@ from missionkit.links.mqtt_frames import (
     CtrlFrame,
     DiffFrame,
     FrameCodec,
-    FrameError,
+    MqttFrameError,
     decode_battery_voltage,
     decode_mode,
 )
@@ -175,7 +175,7 @@ class MqttLink:
             SENT, or why not (operator has control, not connected).
 
         Raises:
-            FrameError: Values not finite or outside [-1, 1].
+            MqttFrameError: Values not finite or outside [-1, 1].
         """
         frame = CtrlFrame(speed, turn, self.config.priority)
         return self._publish(self.config.ctrl_topic, self.codec.encode_ctrl(frame))
@@ -191,7 +191,7 @@ class MqttLink:
             SENT, or why not (operator has control, not connected).
 
         Raises:
-            FrameError: Values not finite or outside [-1, 1].
+            MqttFrameError: Values not finite or outside [-1, 1].
         """
         frame = DiffFrame(left, right, self.config.priority)
         return self._publish(self.config.diff_topic, self.codec.encode_diff(frame))
@@ -331,7 +331,7 @@ class MqttLink:
     def _handle_mode(self, payload: bytes) -> None:
         try:
             mode = decode_mode(payload)
-        except FrameError as err:
+        except MqttFrameError as err:
             self._count("mode_malformed")
             self._log.warning("ignored malformed mode message: %s", err)
             return
@@ -353,7 +353,7 @@ class MqttLink:
     def _handle_battery(self, payload: bytes) -> None:
         try:
             volts = decode_battery_voltage(payload, self.config.frames)
-        except FrameError as err:
+        except MqttFrameError as err:
             self._count("battery_malformed")
             self._log.warning("ignored malformed battery message: %s", err)
             return

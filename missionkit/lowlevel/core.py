@@ -31,7 +31,7 @@ from missionkit.links.mqtt_frames import (
     CtrlFrame,
     DiffFrame,
     FrameCodec,
-    FrameError,
+    MqttFrameError,
     decode_mode,
 )
 from missionkit.links.nmea_out import NmeaOutFix, NmeaWriter, encode_lines, fix_from_nav_state
@@ -226,7 +226,7 @@ class EmbeddedController:
             if topic == c.mode_command_topic:
                 self.set_mode(decode_mode(payload))
                 return "mode"
-        except FrameError as err:
+        except MqttFrameError as err:
             with self._lock:
                 self._counts["malformed"] += 1
             _log.warning("lowlevel-sim: %s: %s", topic, err)

@@ -16,7 +16,7 @@ from missionkit.links.mqtt_frames import (
     DiffFrame,
     FrameCodec,
     FrameConfig,
-    FrameError,
+    MqttFrameError,
     decode_battery_voltage,
     decode_mode,
     encode_mode,
@@ -63,16 +63,16 @@ def test_big_endian_float64_and_no_priority_diff() -> None:
     ],
 )
 def test_malformed_ctrl_payloads(payload: bytes, match: str) -> None:
-    with pytest.raises(FrameError, match=match):
+    with pytest.raises(MqttFrameError, match=match):
         FrameCodec().decode_ctrl(payload)
 
 
 def test_bad_frames_cannot_be_built() -> None:
-    with pytest.raises(FrameError, match="speed"):
+    with pytest.raises(MqttFrameError, match="speed"):
         CtrlFrame(1.01, 0.0)
-    with pytest.raises(FrameError, match="right"):
+    with pytest.raises(MqttFrameError, match="right"):
         DiffFrame(0.0, math.nan)
-    with pytest.raises(FrameError, match="priority"):
+    with pytest.raises(MqttFrameError, match="priority"):
         CtrlFrame(0.0, 0.0, 256)
 
 
@@ -81,7 +81,7 @@ def test_bad_frames_cannot_be_built() -> None:
 def test_random_payloads_raise_only_frame_error(payload: bytes) -> None:
     codec = FrameCodec()
     for decode in (codec.decode_ctrl, codec.decode_diff, decode_mode, decode_battery_voltage):
-        with contextlib.suppress(FrameError):
+        with contextlib.suppress(MqttFrameError):
             decode(payload)
 
 
@@ -103,7 +103,7 @@ def test_mode_payloads() -> None:
     assert decode_mode(b'{"mode": "remote"}') is ControlMode.REMOTE
     assert decode_mode(b'{"mode": "AUTO", "source": "rc"}') is ControlMode.AUTONOMOUS
     for bad in (b"", b"\x07", b"on", b'{"mode": 1}', b"[1]", b"\xff\xfe", b"x" * 300):
-        with pytest.raises(FrameError):
+        with pytest.raises(MqttFrameError):
             decode_mode(bad)
 
 
@@ -112,7 +112,7 @@ def test_battery_payloads() -> None:
     assert decode_battery_voltage(struct.pack("<f", 24.5)) == pytest.approx(24.5)
     assert decode_battery_voltage(struct.pack("<d", 48.25)) == 48.25
     for bad in (b"", b"volts", struct.pack("<f", math.nan), b"-3", b"1e9"):
-        with pytest.raises(FrameError):
+        with pytest.raises(MqttFrameError):
             decode_battery_voltage(bad)
 
 
@@ -123,5 +123,5 @@ def test_numpy_scalars_are_accepted() -> None:
     frame = CtrlFrame(np.float32(0.5), np.float64(-0.25), np.uint8(100))
     assert codec.encode_ctrl(frame) == bytes.fromhex("0000003f000080be64")
     assert type(frame.speed) is float and type(frame.priority) is int
-    with pytest.raises(FrameError):
+    with pytest.raises(MqttFrameError):
         CtrlFrame(np.float32("nan"), 0.0)
