@@ -245,7 +245,9 @@ def decode_mode(payload: bytes) -> ControlMode:
     try:
         message = json.loads(bytes(payload).decode("utf-8"))
     except (UnicodeDecodeError, ValueError):
-        raise MqttFrameError(f"mode payload {bytes(payload)[:40]!r} is not a byte or JSON") from None
+        raise MqttFrameError(
+            f"mode payload {bytes(payload)[:40]!r} is not a byte or JSON"
+        ) from None
     name = message.get("mode") if isinstance(message, dict) else None
     if not isinstance(name, str) or name.lower() not in _MODE_NAMES:
         raise MqttFrameError(f"mode payload {bytes(payload)[:40]!r}: 'mode' must be auto or remote")
