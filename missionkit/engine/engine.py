@@ -40,6 +40,12 @@ from transitions.extensions.nesting import NestedState
 
 from missionkit.guidance.requests import GuidanceRequest, HoldPosition, Stop
 from missionkit.mission.actions import iter_plugins
+from missionkit.mission.declarations import (
+    ApproachesTargets,
+    CirclesTargets,
+    PassesGate,
+    PassesObject,
+)
 from missionkit.mission.geometry import point_in_polygon
 from missionkit.mission.model import Mission, Transition
 
@@ -49,6 +55,8 @@ from .tree import EngineError, SpecSource, build_tree, with_entry
 from .world import WorldModel
 
 _STOP = Stop()
+#: Declarations whose colour is the ball a state works on (``d_ball``'s target).
+TARGET_KINDS = (ApproachesTargets, CirclesTargets, PassesObject, PassesGate)
 _ids = itertools.count(1)
 
 
@@ -129,8 +137,10 @@ class Engine:
             main = build_tree(state.action, self.registry, self.ctx) if state.action else None
             entry = build_tree(state.on_enter, self.registry, self.ctx) if state.on_enter else None
             self.trees[name] = with_entry(entry, main, name)
-            colours = [getattr(p.params, "colour", None) for p in iter_plugins(state.action)]
-            self.colours[name] = next((c for c in colours if c), None)
+            # `d_ball` measures to the target of the colour the state's action declares.
+            colours = [d.colour for leaf in iter_plugins(state.action)
+                       for d in leaf.declarations if isinstance(d, TARGET_KINDS)]
+            self.colours[name] = colours[0] if colours else None
         self.exit_trees = {
             name: build_tree(state.on_exit, self.registry, self.ctx)
             for name, state in mission.states.items()

@@ -56,21 +56,23 @@ NAMES: dict[str, Name] = {
             "y_e",
             "length",
             "Absolute cross-track error to the active leg of the active plan: the distance "
-            "from the boat to the leg's straight line, whichever side. Unknown (so every "
-            "comparison is false) while no plan is active.",
+            "from the boat to the leg's straight line, whichever side, as guidance computed "
+            "it at its last step on the plan. Unknown (so every comparison is false) while no "
+            "plan is active or guidance is not on it (a keep-clear detour, an override).",
         ),
         Name(
             "x_e",
             "length",
             "Distance still to go along the active leg to its end waypoint (the x_e of the "
-            "paper's Algorithms 1-2); negative once the boat is past the end waypoint.",
+            "paper's Algorithms 1-2), as guidance computed it; negative once the boat is past "
+            "the end waypoint. Unknown when `y_e` is.",
         ),
         Name(
             "d_ball",
             "length",
             "Distance to the target ball: the nearest tracked, not yet rescued ball of the "
-            "colour of the active state's action (its `colour` param). Unknown when there is "
-            "no such track.",
+            "colour the active state's action declares it works on (approach, orbit, avoid, "
+            "gate). Unknown when there is no such track.",
         ),
         Name("d_wp", "length", "Distance from the boat to the active waypoint."),
         Name("t_state", "time", "Time since the active state was entered."),
