@@ -235,8 +235,7 @@ def _load(log: RunLogFile, mission_file: str | Path | None,
           overrides: Sequence[tuple[tuple[str, ...], str]], registry: Any) -> tuple[Any, Any]:
     import yaml
 
-    from missionkit.mission.diagnostics import format_text
-    from missionkit.mission.validate import validate_text
+    from missionkit.mission.load import MissionFileError, load_mission_text
     from missionkit.sim.params import VesselError, vessel_params_from_mapping
 
     info = log.run_info()
@@ -254,10 +253,10 @@ def _load(log: RunLogFile, mission_file: str | Path | None,
     if overrides:
         text = apply_overrides(text, overrides)
         display += " (with --set)"
-    result = validate_text(text, registry, display)
-    if result.mission is None:
-        raise ReplayError(format_text(result.diagnostics, {result.path: result.lines})
-                          + f"\n{display}: not replayed: the mission has errors")
+    try:
+        mission = load_mission_text(text, registry, display, refused="not replayed")
+    except MissionFileError as exc:
+        raise ReplayError(str(exc)) from None
     vessel_text = log.attachments.get(ATTACHMENT_VESSEL)
     vessel_where = str(info.get("files", {}).get("vessel") or ATTACHMENT_VESSEL)
     if vessel_text is None:
@@ -270,7 +269,7 @@ def _load(log: RunLogFile, mission_file: str | Path | None,
         vessel = vessel_params_from_mapping(yaml.safe_load(vessel_text), vessel_where)
     except (VesselError, yaml.YAMLError) as exc:
         raise ReplayError(f"{vessel_where}: {exc}") from None
-    return result.mission, vessel
+    return mission, vessel
 
 
 def _equal(a: Any, b: Any, tol: float) -> bool:
