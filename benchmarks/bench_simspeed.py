@@ -33,12 +33,13 @@ VESSEL = ROOT / "vessels" / "iivc_catamaran.yaml"
 GOAL = 1000.0
 # Functions whose cumulative time stands for an area of the loop.
 AREAS = {
+    "control step (all of it)": ("step.py", "step"),
     "engine.tick": ("engine.py", "tick"),
-    "engine.feedback": ("engine.py", "feedback"),
+    "safety layer": ("safety.py", "apply"),
     "autopilot.step": ("autopilot.py", "step"),
     "simulator.advance (physics, environment, INS)": ("simulator.py", "advance"),
     "simulator.nav": ("simulator.py", "nav"),
-    "log append": ("simlog.py", "append"),
+    "log append": ("timeseries.py", "append"),
     "world.update_tracks": ("world.py", "update_tracks"),
 }
 
