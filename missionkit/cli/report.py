@@ -38,7 +38,9 @@ def register(subparsers: Any) -> None:
 
 def cmd_report(args: argparse.Namespace) -> int:
     """Handler of ``missionkit report``; returns 0 when written, 2 when it cannot be."""
-    from missionkit.reports.run_report import CIRCLE_RADIUS_M, ReportError, write_report
+    from missionkit.reports.run_report import write_report
+    from missionkit.reports.runfolder import ReportError
+    from missionkit.reports.trajectory import CIRCLE_RADIUS_M
 
     radius = CIRCLE_RADIUS_M if args.circle_radius is None else args.circle_radius
     if not radius >= 0.0:

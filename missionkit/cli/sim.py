@@ -30,7 +30,8 @@ def register(subparsers: Any) -> None:
         help="run a mission in the simulator; writes a run folder (CSV, summary, plots)",
         description="Run MISSION closed loop in the built-in simulator (control 10 Hz, "
         "physics 20 Hz, simulated time) and write runs/<mission>-<seed>/ with the time "
-        "series, summary.json and PNG plots.",
+        "series, summary.json, scene.json and the figures of `missionkit report` (trajectory, "
+        "cross-track, state curve, speed and thrusters) as PNGs.",
     )
     p.add_argument("mission", metavar="MISSION", help="mission file (YAML)")
     p.add_argument("--world", metavar="W", default=None,
@@ -86,6 +87,19 @@ class _Progress:
             self._drawn = False
 
 
+def _write_figures(folder: Path) -> bool:
+    """Draw the run folder's PNGs (the report's figures); False, said why, if it cannot."""
+    from missionkit.reports.figures import write_run_figures
+    from missionkit.reports.runfolder import ReportError
+
+    try:
+        write_run_figures(folder)
+    except (ReportError, OSError) as exc:
+        print(f"missionkit sim: cannot draw the figures of {folder}: {exc}", file=sys.stderr)
+        return False
+    return True
+
+
 def cmd_sim(args: argparse.Namespace) -> int:
     """Handler of ``missionkit sim``; returns the exit code (0 ran, 1 could not run)."""
     from missionkit.logs.recorder import McapLogError, McapRecorder
@@ -135,9 +149,11 @@ def cmd_sim(args: argparse.Namespace) -> int:
     if recorder is None:
         (folder / MCAP_FILE).unlink(missing_ok=True)  # a log of an earlier run would mislead
     try:
-        write_run_folder(run, folder, plots=not args.no_plots)
+        write_run_folder(run, folder)
     except OSError as exc:
         print(f"missionkit sim: cannot write the run folder {folder}: {exc}", file=sys.stderr)
+        return 1
+    if not args.no_plots and not _write_figures(folder):
         return 1
     s = run.summary()
     outcome = "completed" if run.completed else f"not completed (final state {run.final_state})"

@@ -1,171 +1,225 @@
-"""PNG plots of a simulated run (matplotlib, Agg backend).
+"""The figures of one run, from its run folder: the same PNGs for ``sim`` and ``report``.
 
-- ``trajectory.png``: the true track over the planned path, waypoints numbered, victory
-  circles, start and end marked; equal axes with north up and east to the right (as the
-  paper's Fig. 17 and 18).
-- ``cross_track.png``: true and INS cross-track error over time, corner turns shaded.
-- ``thrusters.png``: left and right thruster demands, and the /Ctrl speed and turn.
-- ``states.png``: which state was active when.
+:data:`FIGURE_FILES`, each drawn by one function from a :class:`~.runfolder.RunFolder`
+(read once):
+
+- ``trajectory.png`` (:func:`~.trajectory.trajectory_figure`, the paper's Fig. 17-20a):
+  the track coloured by state over the planned paths, balls, targets, state changes;
+- ``cross_track.png`` (:func:`cross_track_figure`, Fig. 14): true and INS cross-track
+  error over time, path-following stretches shaded, mean and P95 of ``|y_e|`` noted;
+- ``states.png`` (:func:`state_curve_figure`, Fig. 20b): the state transition curve,
+  state index against control step;
+- ``speed.png`` (:func:`speed_figure`): speed over ground against the demand, the
+  thruster demands, the ``/Ctrl`` speed and turn.
+
+:func:`write_run_figures` writes them for a run folder (``missionkit sim`` into the
+folder itself, ``missionkit report`` into ``RUN/report/``). Matplotlib is used through
+:class:`~matplotlib.figure.Figure` only (no pyplot, no global backend).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .html import format_value
+from .runfolder import RunFolder, cross_track_stats, following, load_run_folder
+from .states import mask_runs, state_indices
+from .trajectory import CIRCLE_RADIUS_M, trajectory_figure
+
 if TYPE_CHECKING:
-    from missionkit.simrun.run import SimRun
+    from matplotlib.figure import Figure
 
-__all__ = ["PLOT_FILES", "write_plots"]
+__all__ = [
+    "FIGURE_FILES",
+    "cross_track_figure",
+    "speed_figure",
+    "state_curve_figure",
+    "write_figures",
+    "write_run_figures",
+]
 
-PLOT_FILES = ("trajectory.png", "cross_track.png", "thrusters.png", "states.png")
-
-
-def _segments(mask: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
-    """(start, width) of each run of True in ``mask``."""
-    out = []
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
-    dt = float(t[1] - t[0]) if len(t) > 1 else 0.1
-    for a, b in zip(edges[::2], edges[1::2], strict=True):
-        out.append((float(t[a]), float(t[b - 1] - t[a] + dt)))
-    return out
-
-
-def _title(run: SimRun, what: str) -> str:
-    return f"{run.mission}: {what}  (world {run.world}, vessel {run.vessel}, seed {run.seed})"
+FIGURE_FILES = ("trajectory.png", "cross_track.png", "states.png", "speed.png")
+_DPI = 110
+#: Beyond this many state changes, the state curve's dots are not labelled.
+_MANY_LABELS = 25
 
 
-def _trajectory(run: SimRun, plt: Any, path: Path) -> None:
-    log = run.log
-    fig, ax = plt.subplots(figsize=(8, 7))
-    for p, wps in enumerate(run.paths):
-        xs = [w[0] for w in wps]
-        ys = [w[1] for w in wps]
-        ax.plot(ys, xs, "--", color="0.45", lw=1.2, label="planned path" if p == 0 else None)
-        radius = run.victory_radii_m[p]
-        for i, (wx, wy) in enumerate(wps):
-            if i > 0:
-                ax.add_patch(plt.Circle((wy, wx), radius, fill=False, color="tab:green",
-                                        lw=0.8, alpha=0.7,
-                                        label="victory radius" if p == 0 and i == 1 else None))
-            ax.plot(wy, wx, "s", color="tab:green", ms=5)
-            name = f"WP{i}"
-            ax.annotate(name, (wy, wx), textcoords="offset points", xytext=(6, 6),
-                        fontsize=9, color="darkgreen")
-    x, y = log.column("true_x_m"), log.column("true_y_m")
-    ax.plot(y, x, color="tab:blue", lw=1.4, label="boat (true position)")
-    if len(x):
-        ax.plot(y[0], x[0], "o", color="tab:blue", ms=6)
-        ax.plot(y[-1], x[-1], "x", color="tab:red", ms=8, mew=2, label="end")
-    s = run.scores
-    if s is not None and s.mean_cross_track_m == s.mean_cross_track_m:
-        ax.text(0.02, 0.02, f"mean cross-track {s.mean_cross_track_m:.3f} m\n"
-                f"straight P95 {s.straight_p95_m:.3f} m\n"
-                f"corner overshoot {s.corner_overshoot_m:.2f} m",
-                transform=ax.transAxes, fontsize=9, va="bottom",
-                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"})
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("y east [m]")
-    ax.set_ylabel("x north [m]")
-    ax.set_title(_title(run, "trajectory"), fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+def _num(value: object) -> float:
+    return float(value) if isinstance(value, int | float) else math.nan
 
 
-def _cross_track(run: SimRun, plt: Any, path: Path) -> None:
-    log = run.log
-    t = log.column("t_s")
-    fig, ax = plt.subplots(figsize=(9, 4))
-    mode = np.array(log.text("mode"))
-    for i, (a, w) in enumerate(_segments(mode == "corner_turn", t)):
-        ax.axvspan(a, a + w, color="tab:green", alpha=0.15, lw=0,
-                   label="corner turn (pivot)" if i == 0 else None)
-    ax.plot(t, log.column("true_cross_track_m"), color="tab:blue", lw=1.8,
-            label="true $y_e$")
-    # Drawn thin and dashed on top: the two differ by the INS error only (centimetres).
-    ax.plot(t, log.column("cross_track_m"), color="tab:orange", lw=0.7, ls="--",
+def cross_track_figure(run: RunFolder) -> Figure:
+    """``cross_track.png``: true and INS ``y_e`` over time, path following shaded."""
+    from matplotlib.figure import Figure
+
+    t = run.col("t_s")
+    fig = Figure(figsize=(10, 4.2))
+    ax = fig.subplots()
+    for k, (a, b) in enumerate(mask_runs(following(run))):
+        ax.axvspan(t[a], t[b - 1], color="tab:green", alpha=0.13, lw=0,
+                   label="path following" if k == 0 else None)
+    ax.plot(t, run.col("true_cross_track_m"), color="tab:blue", lw=1.4, label="true $y_e$")
+    # Thin and dashed on top: the two differ by the INS error only (centimetres).
+    ax.plot(t, run.col("cross_track_m"), color="tab:orange", lw=0.7, ls="--",
             label="INS $y_e$ (what guidance sees)")
     ax.axhline(0.0, color="k", lw=0.6)
+    mean, p95, n = cross_track_stats(run)
+    if p95 == p95:
+        for sign in (1.0, -1.0):
+            ax.axhline(sign * p95, color="0.4", lw=0.8, ls=":",
+                       label="$\\pm$P95 $|y_e|$ while following" if sign > 0 else None)
+    notes = [f"following ({n} ticks): mean $|y_e|$ {format_value(mean)} m, "
+             f"P95 {format_value(p95)} m"]
+    s = run.summary
+    if "mean_cross_track_m" in s:
+        notes.append(f"paper metric (5 m around waypoints left out): mean "
+                     f"{format_value(_num(s.get('mean_cross_track_m')))} m, straight P95 "
+                     f"{format_value(_num(s.get('straight_p95_m')))} m")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("cross-track error $y_e$ [m] (+ starboard)")
-    ax.set_title(_title(run, "cross-track error"), fontsize=10)
+    ax.set_title(f"Cross-track error: {run.label()}\n" + ";  ".join(notes), fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
-def _thrusters(run: SimRun, plt: Any, path: Path) -> None:
-    log = run.log
-    t = log.column("t_s")
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    ax1.plot(t, log.column("cmd_left"), color="tab:red", lw=1.0, label="left (port)")
-    ax1.plot(t, log.column("cmd_right"), color="tab:green", lw=1.0, label="right (starboard)")
-    ax1.set_ylabel("thruster demand [-1, 1]")
-    ax1.set_ylim(-1.05, 1.05)
-    ax1.legend(loc="upper right", fontsize=8)
-    ax1.grid(True, alpha=0.3)
-    ax1.set_title(_title(run, "thruster commands"), fontsize=10)
-    ax2.plot(t, log.column("cmd_speed"), color="tab:blue", lw=1.0, label="/Ctrl speed")
-    ax2.plot(t, log.column("cmd_turn"), color="tab:purple", lw=1.0, label="/Ctrl turn")
-    ax2.set_ylabel("/Ctrl command (gaps: /Diff)")
-    ax2.set_ylim(-1.05, 1.05)
-    ax2.set_xlabel("t [s]")
-    ax2.legend(loc="upper right", fontsize=8)
-    ax2.grid(True, alpha=0.3)
+def state_curve_figure(run: RunFolder) -> Figure:
+    """``states.png``: the state index against the control step (the paper's Fig. 20b).
+
+    Each state change is a dot labelled with its trigger; a "lost" one (the paper's S3
+    that does not reach S4) is red and counted in the legend.
+    """
+    from matplotlib.figure import Figure
+
+    t = run.col("t_s")
+    dt = float(np.median(np.diff(t))) if run.n > 1 else 0.1
+    step = np.rint((t - t[0]) / dt)
+    idx, labels = state_indices(run.texts("state"))
+    fig = Figure(figsize=(10, 1.6 + 0.5 * max(2, len(labels))))
+    ax = fig.subplots()
+    ax.step(step, idx, where="post", color="tab:blue", lw=1.6, label="state")
+    trs = run.transitions
+    lost = [tr for tr in trs if "lost" in str(tr.get("trigger", "")).lower()]
+    row = {s: k for k, s in enumerate(labels) if s}
+    for tr in trs:
+        k = (float(tr["t_s"]) - t[0]) / dt
+        dest = row.get(str(tr.get("to", "")))
+        if dest is None:
+            continue
+        colour = "tab:red" if tr in lost else "tab:blue"
+        ax.plot(k, dest, "o", ms=4, color=colour, zorder=3)
+        if len(trs) <= _MANY_LABELS:
+            ax.annotate(str(tr.get("trigger", "")), (k, dest), textcoords="offset points",
+                        xytext=(3, 4), fontsize=6.5,
+                        color="tab:red" if tr in lost else "0.3")
+    if lost:
+        ax.plot([], [], "o", ms=4, color="tab:red", label=f"lost ball location ({len(lost)})")
+    ax.set_yticks(range(len(labels)), labels)
+    ax.set_ylim(-0.5, max(1, len(labels)) - 0.5)
+    ax.set_xlim(0, max(1.0, float(step[-1])) * 1.01)
+    ax.set_xlabel(f"time step (control tick, {dt:g} s)")
+    ax.set_ylabel("state")
+    def step_to_s(k: Any) -> Any:
+        return k * dt
+
+    def s_to_step(t_s: Any) -> Any:
+        return t_s / dt
+
+    top = ax.secondary_xaxis("top", functions=(step_to_s, s_to_step))
+    top.set_xlabel("t [s]", fontsize=8)
+    top.tick_params(labelsize=8)
+    ax.set_title(f"State transitions: {run.label()}", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
-def _states(run: SimRun, plt: Any, path: Path) -> None:
-    log = run.log
-    t = log.column("t_s")
-    states = np.array(log.text("state"))
-    order = list(dict.fromkeys(states.tolist()))
-    fig, ax = plt.subplots(figsize=(9, 0.8 + 0.45 * max(1, len(order))))
-    colours = plt.get_cmap("tab10")
-    span = float(t[-1] - t[0]) if len(t) > 1 else 1.0
-    for i, name in enumerate(order):
-        # A state held for one tick still shows: bars at least 0.5 % of the run wide.
-        bars = [(a, max(w, 0.005 * span)) for a, w in _segments(states == name, t)]
-        ax.broken_barh(bars, (i - 0.35, 0.7), color=colours(i % 10))
-    row = {name: i for i, name in enumerate(order)}
-    for tr in run.transitions:
-        ax.axvline(tr.t_s, color="0.5", lw=0.6, ls=":")
-        if len(run.transitions) <= 30 and tr.dest in row:
-            # The trigger that entered the state, at the start of its bar.
-            ax.annotate(tr.label, (tr.t_s, row[tr.dest]), xytext=(3, 0),
-                        textcoords="offset points", fontsize=7, va="center",
-                        ha="right" if tr.t_s > 0.8 * span else "left")
-    ax.set_yticks(range(len(order)), order)
-    ax.set_ylim(len(order) - 0.5, -0.5)
-    ax.set_xlim(0.0, 1.01 * span + 0.1)
-    ax.set_xlabel("t [s]")
-    ax.set_title(_title(run, "state timeline"), fontsize=10)
-    ax.grid(True, axis="x", alpha=0.3)
+def speed_figure(run: RunFolder) -> Figure:
+    """``speed.png``: speed against the demand; thruster demands; ``/Ctrl`` speed and turn.
+
+    The ``/Ctrl`` curves have gaps where the autopilot drove the thrusters directly
+    (``/Diff``: pivots, stops).
+    """
+    from matplotlib.figure import Figure
+
+    t = run.col("t_s")
+    fig = Figure(figsize=(10, 7.2))
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True, height_ratios=(1.1, 1.0, 0.8))
+    ax1.plot(t, run.col("true_sog_mps"), color="tab:blue", lw=1.2, label="speed over ground")
+    ax1.plot(t, run.col("desired_speed_mps"), color="tab:orange", lw=1.0, ls="--",
+             label="demanded speed")
+    ax1.set_ylabel("speed [m/s]")
+    ax1.set_title(f"Speed and thrusters: {run.label()}", fontsize=10)
+    ax2.plot(t, run.col("cmd_left"), color="tab:red", lw=0.9, label="left (port)")
+    ax2.plot(t, run.col("cmd_right"), color="tab:green", lw=0.9, label="right (starboard)")
+    ax2.set_ylabel("thruster demand")
+    ax3.plot(t, run.col("cmd_speed"), color="tab:blue", lw=0.9, label="/Ctrl speed")
+    ax3.plot(t, run.col("cmd_turn"), color="tab:purple", lw=0.9, label="/Ctrl turn")
+    ax3.set_ylabel("/Ctrl (gaps: /Diff)")
+    ax3.set_xlabel("t [s]")
+    for ax in (ax2, ax3):
+        ax.set_ylim(-1.05, 1.05)
+    for ax in (ax1, ax2, ax3):
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
-def write_plots(run: SimRun, out_dir: str | Path) -> list[Path]:
-    """Write the four PNGs of :data:`PLOT_FILES` into ``out_dir``; returns their paths."""
-    import matplotlib
+def write_figures(run: RunFolder, out_dir: str | Path, *,
+                  circle_radius_m: float = CIRCLE_RADIUS_M) -> list[Path]:
+    """Write the PNGs of :data:`FIGURE_FILES` of ``run`` into ``out_dir``.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Args:
+        run: The run's data (:func:`~.runfolder.load_run_folder`).
+        out_dir: Where to write (created if missing).
+        circle_radius_m: Radius drawn dashed around target balls (0: none).
 
+    Returns:
+        The PNGs written, in :data:`FIGURE_FILES` order.
+
+    Raises:
+        OSError: The folder cannot be written.
+    """
     out = Path(out_dir)
-    paths = [out / name for name in PLOT_FILES]
-    _trajectory(run, plt, paths[0])
-    _cross_track(run, plt, paths[1])
-    _thrusters(run, plt, paths[2])
-    _states(run, plt, paths[3])
-    return paths
+    out.mkdir(parents=True, exist_ok=True)
+    makers: dict[str, Callable[[RunFolder], Figure]] = {
+        "trajectory.png": lambda r: trajectory_figure(r, circle_radius_m),
+        "cross_track.png": cross_track_figure,
+        "states.png": state_curve_figure,
+        "speed.png": speed_figure,
+    }
+    written = []
+    for name in FIGURE_FILES:
+        path = out / name
+        makers[name](run).savefig(path, dpi=_DPI)
+        written.append(path)
+    return written
+
+
+def write_run_figures(folder: str | Path, out_dir: str | Path | None = None, *,
+                      circle_radius_m: float = CIRCLE_RADIUS_M) -> list[Path]:
+    """Read a run folder once and write its figures (``missionkit sim``'s PNGs).
+
+    Args:
+        folder: The run folder (``timeseries.csv``, ``summary.json``, ``scene.json``).
+        out_dir: Where to write (default: the run folder itself).
+        circle_radius_m: Radius drawn dashed around target balls (0: none).
+
+    Returns:
+        The PNGs written.
+
+    Raises:
+        ReportError: The run folder cannot be read.
+        OSError: The output folder cannot be written.
+    """
+    run = load_run_folder(folder)
+    return write_figures(run, folder if out_dir is None else out_dir,
+                         circle_radius_m=circle_radius_m)

@@ -34,6 +34,7 @@ __all__ = [
     "page",
     "paragraph",
     "png_data_uri",
+    "scroll_box",
     "table",
 ]
 
@@ -57,6 +58,10 @@ figure { margin: 1em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #444; }
 .pass { color: #136f2b; font-weight: 600; }
+div.scroll { overflow: auto; width: fit-content; max-width: 100%; max-height: 36em;
+             margin: 0.6em 0; border: 1px solid #ccc; box-sizing: border-box; }
+div.scroll table { margin: 0; }
+div.scroll thead th { position: sticky; top: 0; box-shadow: 0 1px 0 #bbb; }
 .fail { color: #a31515; font-weight: 600; }
 """
 
@@ -174,6 +179,15 @@ def table(
         out.append(f"<tr{attr}>" + "".join(_cell(v, "td") for v in row) + "</tr>")
     out.append("</tbody></table>\n")
     return "\n".join(out)
+
+
+def scroll_box(inner: str) -> str:
+    """``inner`` (a wide or long table) in a box that scrolls on its own, page width at most.
+
+    The box is as wide as the page allows and at most about 36 lines high; the table's
+    header row stays in view while it scrolls.
+    """
+    return f'<div class="scroll">\n{inner}</div>\n'
 
 
 def key_value_table(items: Iterable[tuple[str, object]], caption: str | None = None) -> str:

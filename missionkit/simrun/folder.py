@@ -1,13 +1,17 @@
-"""The run folder of a simulated run: time series, summary and plots.
+"""The run folder of a simulated run: its data (time series, summary, scene).
 
     runs/task1_path-0/
         timeseries.csv   one row per control tick, unit-suffixed columns (simlog.COLUMNS)
         summary.json     scores, outcome, seed, world, vessel, real-time factor
         scene.json       what the scorers and the report need besides the time series:
                          the balls, the planned paths, the hull, the files run
-        trajectory.png, cross_track.png, thrusters.png, states.png
         run.mcap         the MCAP log (Foxglove; ``missionkit replay``), written during
                          the run by ``missionkit sim`` (docs/logs.md)
+
+This module writes data only. The figures (``trajectory.png``, ``cross_track.png``,
+``states.png``, ``speed.png``) are drawn from the folder by the layer above,
+:func:`missionkit.reports.figures.write_run_figures`, which ``missionkit sim`` calls
+after writing it.
 """
 
 from __future__ import annotations
@@ -46,15 +50,26 @@ def scene(run: SimRun) -> dict[str, Any]:
     }
 
 
-def write_run_folder(run: SimRun, out_dir: str | Path, plots: bool = True) -> list[Path]:
-    """Write the CSV, the summary and (unless ``plots`` is False) the PNGs.
+def write_run_folder(run: SimRun, out_dir: str | Path, *, plots: bool = False) -> list[Path]:
+    """Write the CSV, the summary and the scene of ``run`` into ``out_dir``.
+
+    Args:
+        run: The finished run.
+        out_dir: The run folder (created if missing).
+        plots: Only False: the folder holds data, and the figures are drawn from it by
+            :func:`missionkit.reports.figures.write_run_figures`. (Kept for callers from
+            when this drew them, who pass ``plots=False``.)
 
     Returns:
         The files written.
 
     Raises:
+        ValueError: ``plots`` is True.
         OSError: The folder cannot be created or written.
     """
+    if plots:
+        raise ValueError("write_run_folder writes data only: draw the figures with "
+                         "missionkit.reports.figures.write_run_figures(folder)")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / CSV_FILE, out / SUMMARY_FILE, out / SCENE_FILE]
@@ -62,8 +77,4 @@ def write_run_folder(run: SimRun, out_dir: str | Path, plots: bool = True) -> li
     summary = run.summary()
     written[1].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     written[2].write_text(json.dumps(scene(run), indent=2) + "\n", encoding="utf-8")
-    if plots:
-        from missionkit.reports.figures import write_plots
-
-        written.extend(write_plots(run, out))
     return written

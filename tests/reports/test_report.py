@@ -1,14 +1,18 @@
-"""`missionkit report RUN` on a real Task 3 run folder: files, PNGs, the HTML page, errors."""
+"""`missionkit report RUN` on a real Task 3 run folder: files, PNGs, the HTML page, errors.
+
+Also the figure functions on their own (the map's merged labels) and the score from the
+data loaded once.
+"""
 
 from __future__ import annotations
 
 import base64
 import csv
+import dataclasses
 import json
 import re
 import subprocess
 import sys
-import types
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,9 +20,23 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimg
 
+import missionkit.scoring
+import missionkit.scoring.record
 from missionkit.cli import main
 from missionkit.reports import html as hp
 from missionkit.reports import run_report as rp
+from missionkit.reports import runfolder
+from missionkit.reports.figures import FIGURE_FILES, write_run_figures
+from missionkit.reports.runfolder import (
+    REQUIRED_COLUMNS,
+    RunFolder,
+    cross_track_stats,
+    load_run_folder,
+)
+from missionkit.reports.score import run_record, score_view
+from missionkit.reports.states import state_indices, states_at
+from missionkit.reports.trajectory import trajectory_figure, waypoint_labels
+from missionkit.scoring import RunRecord
 from missionkit.simrun.folder import write_run_folder
 from missionkit.simrun.run import SimRun, run_simulation
 
@@ -34,7 +52,7 @@ def task3(tmp_path_factory: pytest.TempPathFactory) -> tuple[SimRun, Path]:
         seed=0,
     )
     folder = tmp_path_factory.mktemp("run") / "task3_rescue-0"
-    write_run_folder(run, folder, plots=False)
+    write_run_folder(run, folder)
     return run, folder
 
 
@@ -46,7 +64,7 @@ def written(task3: tuple[SimRun, Path]) -> list[Path]:
 def test_report_writes_every_figure_and_the_page(task3: tuple[SimRun, Path],
                                                  written: list[Path]) -> None:
     folder = task3[1]
-    assert [p.name for p in written] == [*rp.FIGURE_FILES, rp.HTML_FILE]
+    assert [p.name for p in written] == [*FIGURE_FILES, rp.HTML_FILE]
     assert all(p.parent == folder / "report" for p in written)
     for png in written[:-1]:
         img = mpimg.imread(png)
@@ -63,7 +81,7 @@ def test_page_is_self_contained_and_embeds_every_png(written: list[Path]) -> Non
     assert hp.external_urls(page) == []
     assert "http://" not in page and "https://" not in page
     imgs = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
-    assert len(imgs) == len(rp.FIGURE_FILES) == page.count("<img")
+    assert len(imgs) == len(FIGURE_FILES) == page.count("<img")
     for png, b64 in zip(written[:-1], imgs, strict=True):
         assert base64.b64decode(b64) == png.read_bytes(), png.name
     assert "<script>" in page and "naturalWidth" in page  # image check for the browser test
@@ -88,7 +106,7 @@ def test_page_tables_summary_and_transitions(task3: tuple[SimRun, Path],
 
 def test_loaded_folder_matches_the_run_in_memory(task3: tuple[SimRun, Path]) -> None:
     run, folder = task3
-    loaded = rp.load_run_folder(folder)
+    loaded = load_run_folder(folder)
     assert loaded.n == run.log.n
     np.testing.assert_array_equal(loaded.col("true_x_m"), run.log.column("true_x_m"))
     assert list(loaded.text["state"]) == run.log.text("state")
@@ -97,7 +115,7 @@ def test_loaded_folder_matches_the_run_in_memory(task3: tuple[SimRun, Path]) -> 
     mode = np.array(run.log.text("mode"))
     sel = np.isin(mode, ("follow", "corner_turn")) & (run.log.column("path") >= 0)
     err = np.abs(run.log.column("true_cross_track_m")[sel])
-    mean, p95, n = rp.cross_track_stats(loaded)
+    mean, p95, n = cross_track_stats(loaded)
     assert n == int(np.isfinite(err).sum()) > 1000
     assert mean == pytest.approx(float(np.nanmean(err)))
     assert p95 == pytest.approx(float(np.nanpercentile(err, 95)))
@@ -105,7 +123,7 @@ def test_loaded_folder_matches_the_run_in_memory(task3: tuple[SimRun, Path]) -> 
 
 def test_state_curve_follows_table_1_numbering(task3: tuple[SimRun, Path]) -> None:
     run, folder = task3
-    idx, labels = rp.state_indices(rp.load_run_folder(folder).text["state"])
+    idx, labels = state_indices(load_run_folder(folder).text["state"])
     assert labels == ["S0", "S1", "S2", "S3", "S4"]
     changes = idx[np.flatnonzero(np.diff(idx)) + 1].astype(int).tolist()
     assert changes == [int(t.dest[1:]) for t in run.transitions]
@@ -113,10 +131,10 @@ def test_state_curve_follows_table_1_numbering(task3: tuple[SimRun, Path]) -> No
 
 
 def test_state_indices_by_first_entry_when_not_numbered() -> None:
-    idx, labels = rp.state_indices(["ready", "line_1", "", "obstacle_1", "line_1", "ready"])
+    idx, labels = state_indices(["ready", "line_1", "", "obstacle_1", "line_1", "ready"])
     assert labels == ["ready", "line_1", "obstacle_1"]
     assert idx[[0, 1, 3, 4, 5]].tolist() == [0, 1, 2, 1, 0] and np.isnan(idx[2])
-    idx, labels = rp.state_indices(["S0", "S2", "S0"])
+    idx, labels = state_indices(["S0", "S2", "S0"])
     assert labels == ["S0", "", "S2"] and idx.tolist() == [0, 2, 0]
 
 
@@ -130,7 +148,7 @@ def test_cli_prints_the_files_and_honours_out(task3: tuple[SimRun, Path],
         env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"},
     )
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.split() == [str(out / n) for n in (*rp.FIGURE_FILES, rp.HTML_FILE)]
+    assert proc.stdout.split() == [str(out / n) for n in (*FIGURE_FILES, rp.HTML_FILE)]
     assert "No competition score: scoring not asked for." in (out / rp.HTML_FILE).read_text()
 
 
@@ -200,38 +218,110 @@ class _FakeScore:
     failures: tuple[str, ...] = ("yellow ball 2 (id 2): not circled",)
 
 
-def test_score_table_when_scoring_is_installed(task3: tuple[SimRun, Path], tmp_path: Path,
-                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    fake = types.ModuleType("missionkit.scoring")
-    seen: list[Path] = []
+def test_score_table_from_the_data_already_loaded(task3: tuple[SimRun, Path], tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    seen: list[RunRecord] = []
 
-    def load_run(folder: Path) -> str:
-        seen.append(Path(folder))
-        return "record"
-
-    def score_run(record: str, mission: object = None) -> _FakeScore:
-        assert record == "record"
+    def score_run(record: RunRecord, mission: object = None) -> _FakeScore:
+        seen.append(record)
         return _FakeScore()
 
-    fake.load_run = load_run  # type: ignore[attr-defined]
-    fake.score_run = score_run  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "missionkit.scoring", fake)
+    def no_second_read(folder: object) -> None:
+        raise AssertionError("the report read the run folder a second time")
+
+    monkeypatch.setattr(missionkit.scoring, "score_run", score_run)
+    monkeypatch.setattr(missionkit.scoring, "load_run", no_second_read)
+    monkeypatch.setattr(missionkit.scoring.record, "load_run", no_second_read)
     page = rp.write_report(task3[1], tmp_path / "a")[-1].read_text()
-    assert seen == [task3[1]]
+    assert len(seen) == 1 and seen[0].source == str(task3[1])
+    np.testing.assert_array_equal(seen[0].x_m, task3[0].log.column("true_x_m"))
     assert '<span class="fail">FAIL</span>' in page and "<b>task3</b>" in page
     assert "<td>min_black_clearance_m</td><td class=\"num\">2.750</td>" in page
     assert '<tr class="bad"><td>yellow ball 2 (id 2): not circled</td></tr>' in page
 
-    def broken(record: str, mission: object = None) -> None:
+    def broken(record: RunRecord, mission: object = None) -> None:
         raise RuntimeError("no scorer for this mission")
 
-    fake.score_run = broken  # type: ignore[attr-defined]
+    monkeypatch.setattr(missionkit.scoring, "score_run", broken)
     page = rp.write_report(task3[1], tmp_path / "b")[-1].read_text()
     assert "not scored: RuntimeError: no scorer for this mission" in page
 
     monkeypatch.setitem(sys.modules, "missionkit.scoring", None)  # import fails
-    assert rp.score_view(rp.load_run_folder(task3[1])).note == (
-        "missionkit.scoring is not installed")
+    assert score_view(load_run_folder(task3[1])).note == "missionkit.scoring is not installed"
+
+
+def test_the_record_from_loaded_data_is_the_scorers_own(task3: tuple[SimRun, Path]) -> None:
+    ours = run_record(load_run_folder(task3[1]))
+    theirs = missionkit.scoring.load_run(task3[1])
+    for f in dataclasses.fields(RunRecord):
+        a, b = getattr(ours, f.name), getattr(theirs, f.name)
+        if isinstance(a, np.ndarray):
+            np.testing.assert_array_equal(a, b, err_msg=f.name)
+        else:
+            assert a == b or (a != a and b != b), f.name  # NaN == NaN here
+
+
+def test_a_report_parses_the_csv_once(task3: tuple[SimRun, Path], tmp_path: Path,
+                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    reads: list[Path] = []
+    for module in (runfolder, missionkit.scoring.record):
+        original = module._read_csv
+
+        def counted(path: Path, original=original):  # type: ignore[no-untyped-def]
+            reads.append(path)
+            return original(path)
+
+        monkeypatch.setattr(module, "_read_csv", counted)
+    page = rp.write_report(task3[1], tmp_path)[-1].read_text()
+    assert reads == [task3[1] / "timeseries.csv"]
+    assert '<span class="pass">PASS</span>' in page
+
+
+def test_sim_and_report_draw_the_same_figures(task3: tuple[SimRun, Path],
+                                              written: list[Path], tmp_path: Path) -> None:
+    # `missionkit sim` calls write_run_figures on the folder it wrote.
+    pngs = write_run_figures(task3[1], tmp_path)
+    assert [p.name for p in pngs] == list(FIGURE_FILES)
+    for a, b in zip(pngs, written[:-1], strict=True):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_revisited_waypoints_share_one_label() -> None:
+    square = [(0.0, 0.0), (40.0, 0.0), (40.0, 45.0), (0.0, 45.0)]
+    loop = [*square, *square, (0.0, 0.2)]  # back to the start twice, the last 0.2 m off
+    assert waypoint_labels(loop) == [((0.0, 0.0), "WP0/4/8"), ((40.0, 0.0), "WP1/5"),
+                                     ((40.0, 45.0), "WP2/6"), ((0.0, 45.0), "WP3/7")]
+    assert [t for _, t in waypoint_labels([(0.0, 0.0), (5.0, 0.0)], prefix="")] == ["0", "1"]
+
+
+def _loop_run() -> RunFolder:
+    """A run in memory: twice round a square, two state changes two ticks apart."""
+    t = np.arange(0.0, 60.0, 0.1)
+    x = np.interp(t, [0, 15, 30, 45, 60], [0, 40, 40, 0, 0])
+    y = np.interp(t, [0, 15, 30, 45, 60], [0, 0, 45, 45, 0])
+    transitions = [{"t_s": 0.1, "from": "ready", "to": "follow", "trigger": "start"},
+                   {"t_s": 20.0, "from": "follow", "to": "pivot", "trigger": "corner"},
+                   {"t_s": 20.1, "from": "pivot", "to": "follow", "trigger": "done"}]
+    square = [[0.0, 0.0], [40.0, 0.0], [40.0, 45.0], [0.0, 45.0]]
+    return RunFolder(
+        columns={"t_s": t, "true_x_m": x, "true_y_m": y},
+        text={"state": states_at(t, transitions)},
+        summary={"mission": "loop", "world": "calm", "seed": 0, "transitions": transitions},
+        scene={"objects": [{"id": 1, "colour": "yellow", "x_m": 20.0, "y_m": 20.0}],
+               "paths": [{"waypoints_m": [*square, *square, [0.0, 0.0]],
+                          "victory_radius_m": 5.0}]},
+    )
+
+
+def test_the_map_merges_labels_that_would_overlap() -> None:
+    run = _loop_run()
+    assert run.texts("state")[:3] == ("ready", "follow", "follow")
+    ax = trajectory_figure(run).axes[0]
+    texts = [t.get_text() for t in ax.texts]
+    assert {"WP0/4/8", "WP1/5", "WP2/6", "WP3/7"} <= set(texts)
+    assert not any(t.startswith("WP4") for t in texts)
+    assert "pivot \u2192 follow" in texts  # entered two ticks apart: one label, in order
+    assert "follow" in texts and "1" in texts  # the start; the ball's id
 
 
 def test_external_urls_finds_what_would_need_the_network() -> None:
@@ -254,10 +344,11 @@ def test_only_the_required_columns_still_report(task3: tuple[SimRun, Path],
     src = _copy_folder(task3[1], tmp_path / "few")
     with (src / "timeseries.csv").open(newline="") as fh:
         rows = list(csv.reader(fh))
-    keep = [rows[0].index(c) for c in rp.REQUIRED_COLUMNS]
+    keep = [rows[0].index(c) for c in REQUIRED_COLUMNS]
     with (src / "timeseries.csv").open("w", newline="") as fh:
         csv.writer(fh).writerows([[r[i] for i in keep] for r in rows])
     files = rp.write_report(src, score=False)
-    assert [p.name for p in files] == [*rp.FIGURE_FILES, rp.HTML_FILE]
-    assert rp.cross_track_stats(rp.load_run_folder(src))[2] == 0  # no mode column
+    assert [p.name for p in files] == [*FIGURE_FILES, rp.HTML_FILE]
+    assert cross_track_stats(load_run_folder(src))[2] == 0  # no mode column
+    assert "missing column(s) true_heading_rad" in score_view(load_run_folder(src)).note
     assert hp.external_urls(files[-1].read_text()) == []

@@ -13,7 +13,8 @@ import pytest
 from matplotlib import image as mpimg
 
 from missionkit.reports import html as hp
-from missionkit.reports.run_report import FIGURE_FILES, write_report
+from missionkit.reports.figures import FIGURE_FILES
+from missionkit.reports.run_report import write_report
 from missionkit.simrun.folder import write_run_folder
 from missionkit.simrun.run import run_simulation
 
@@ -63,7 +64,7 @@ def page(tmp_path_factory: pytest.TempPathFactory) -> Path:
         seed=0,
     )
     folder = tmp_path_factory.mktemp("run")
-    write_run_folder(run, folder, plots=False)
+    write_run_folder(run, folder)
     return write_report(folder, score=False)[-1]
 
 

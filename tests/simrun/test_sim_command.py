@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from missionkit.reports.figures import FIGURE_FILES
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -25,6 +27,7 @@ def test_same_seed_same_csv_across_processes(tmp_path: Path) -> None:
         proc = _sim("missions/task3_rescue.yaml", "--seed", "5", "--duration", "40",
                     "--no-plots", "-q", "--out", str(tmp_path / h), hash_seed=h)
         assert proc.returncode == 0, proc.stderr
+    assert not list(tmp_path.glob("*/*.png"))  # --no-plots
     a = (tmp_path / "1" / "timeseries.csv").read_bytes()
     assert a == (tmp_path / "2" / "timeseries.csv").read_bytes()
     assert a.count(b"\n") == 402
@@ -42,6 +45,8 @@ def test_sim_subprocess_with_duration(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["seed"] == 2 and summary["duration_s"] == 30.0
     assert summary["completed"] is False
+    # The figures of `missionkit report`, drawn from the folder just written.
+    assert sorted(p.name for p in out.glob("*.png")) == sorted(FIGURE_FILES)
     assert (out / "trajectory.png").stat().st_size > 10_000
 
 

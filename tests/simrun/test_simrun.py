@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import ast
 import csv
 import json
 from pathlib import Path
 
 import pytest
 
-from missionkit.reports.figures import PLOT_FILES
 from missionkit.sim import load_world
 from missionkit.sim.perception.models import world_tracks
 from missionkit.simrun.folder import write_run_folder
@@ -69,7 +69,8 @@ def test_log_is_consistent(calm_run: SimRun) -> None:
 
 def test_run_folder_has_every_file_and_column(folder: Path) -> None:
     names = {p.name for p in folder.iterdir()}
-    assert {"timeseries.csv", "summary.json", *PLOT_FILES} <= names
+    # Data only: `missionkit sim` draws the figures from the folder (missionkit.reports).
+    assert names == {"timeseries.csv", "summary.json", "scene.json"}
     with (folder / "timeseries.csv").open(newline="") as fh:
         rows = list(csv.reader(fh))
     assert tuple(rows[0]) == COLUMNS
@@ -97,11 +98,15 @@ def test_summary_keys_and_values(folder: Path, calm_run: SimRun) -> None:
     assert len(summary["corner_overshoots_m"]) == 4
 
 
-def test_plots_are_written_and_not_empty(folder: Path) -> None:
-    for name in PLOT_FILES:
-        data = (folder / name).read_bytes()
-        assert data[:8] == b"\x89PNG\r\n\x1a\n"
-        assert len(data) > 8_000, name
+def test_the_run_folder_writer_draws_nothing(calm_run: SimRun, tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="write_run_figures"):
+        write_run_folder(calm_run, tmp_path, plots=True)
+    # simrun sits below reports: no module of it imports missionkit.reports.
+    for module in (ROOT / "missionkit" / "simrun").glob("*.py"):
+        for node in ast.walk(ast.parse(module.read_text(encoding="utf-8"))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            assert not any(n.startswith("missionkit.reports") for n in names), module.name
 
 
 def test_same_seed_same_csv_other_seed_different(tmp_path: Path) -> None:
@@ -109,7 +114,7 @@ def test_same_seed_same_csv_other_seed_different(tmp_path: Path) -> None:
     texts = []
     for i, seed in enumerate((3, 3, 4)):
         run = run_simulation(TASK1, world, VESSEL, seed=seed, duration_s=25.0)
-        write_run_folder(run, tmp_path / str(i), plots=False)
+        write_run_folder(run, tmp_path / str(i))
         texts.append((tmp_path / str(i) / "timeseries.csv").read_bytes())
     assert texts[0] == texts[1]
     assert texts[0] != texts[2]
@@ -169,10 +174,10 @@ def test_an_error_during_the_run_names_time_and_state(monkeypatch: pytest.Monkey
 
     step = Autopilot.step
 
-    def failing(self: Autopilot, nav, request, dt_s):  # type: ignore[no-untyped-def]
+    def failing(self: Autopilot, nav, request, dt_s, *rest):  # type: ignore[no-untyped-def]
         if nav.t_s > 2.0:
             raise ControlError("Autopilot.step: navigation state has a non-finite field")
-        return step(self, nav, request, dt_s)
+        return step(self, nav, request, dt_s, *rest)
 
     monkeypatch.setattr(Autopilot, "step", failing)
     with pytest.raises(SimRunError, match=r"stopped at t=2\.\d s in state follow: ControlError"):
