@@ -4,8 +4,10 @@
         trials.csv        one row per trial: outcome, the scorer's figures, the rerun command
         summary.json      pass rate, errors, median / P95 / worst of every numeric figure
         distributions.png histograms of the numeric figures
-        worst.png         trajectories of the worst trials, with their balls and paths
-        report.html       all of it on one self-contained page (images embedded)
+        worst.png         maps of the worst trials: the run report's trajectory
+                          (:func:`missionkit.reports.trajectory.draw_trajectory`), small
+        report.html       all of it on one self-contained page (images embedded; the
+                          table of every trial scrolls in its own box)
 
 The worst trials are the failed ones first (errors, then most failures), then those worst
 on the task's headline figure (:data:`HEADLINE`).
@@ -17,13 +19,23 @@ import csv
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from missionkit.campaigns.campaign import BASE_COLUMNS, CampaignResult, TrialResult
+from missionkit.campaigns.campaign import (
+    BASE_COLUMNS,
+    TRACK_EVERY_TICKS,
+    CampaignResult,
+    TrialResult,
+)
+from missionkit.reports.runfolder import RunFolder
+from missionkit.reports.states import states_at
 
-__all__ = ["HEADLINE", "figure_stats", "worst_trials", "write_campaign"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["HEADLINE", "figure_stats", "trial_run", "worst_trials", "write_campaign"]
 
 #: Per scorer: the figure that ranks passing trials, and whether larger is worse.
 HEADLINE: dict[str, tuple[str, bool]] = {
@@ -32,8 +44,6 @@ HEADLINE: dict[str, tuple[str, bool]] = {
     "task3": ("min_black_clearance_m", False),
 }
 _SKIP = {"trial", "seed", "wall_s", "realtime_factor"}
-_BALL_FACE = {"yellow": "#f2d024", "black": "#202020", "red": "#d03030", "green": "#30a040",
-              "orange": "#f08020", "white": "#f0f0f0", "blue": "#3060d0"}
 
 
 def _numeric(rows: list[dict[str, Any]], key: str) -> np.ndarray:
@@ -142,10 +152,17 @@ def write_campaign(result: CampaignResult, out_dir: str | Path, plots: bool = Tr
 
 def _write_figures(result: CampaignResult, stats: dict[str, dict[str, float]], out: Path
                    ) -> list[Path]:
-    import matplotlib
+    dist = out / "distributions.png"
+    _distributions_figure(result, stats).savefig(dist, dpi=90)
+    worst_png = out / "worst.png"
+    _worst_figure(result).savefig(worst_png, dpi=90)
+    return [dist, worst_png]
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+
+def _distributions_figure(result: CampaignResult, stats: dict[str, dict[str, float]]
+                          ) -> Figure:
+    """``distributions.png``: a histogram per figure that varies, with its median."""
+    from matplotlib.figure import Figure
 
     rows = [t.row for t in result.trials]
     keys = [k for k in stats if k not in BASE_COLUMNS or k == "duration_s"]
@@ -153,9 +170,8 @@ def _write_figures(result: CampaignResult, stats: dict[str, dict[str, float]], o
     keys = keys[:12]
     ncol = 3 if len(keys) > 4 else max(1, len(keys))
     nrow = max(1, math.ceil(len(keys) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.0 * nrow), squeeze=False)
-    title = f"{Path(result.mission).stem} in {Path(result.world).stem}: {len(rows)} trials, " \
-            f"{result.passed} passed"
+    fig = Figure(figsize=(4.2 * ncol, 3.0 * nrow))
+    axes = fig.subplots(nrow, ncol, squeeze=False)
     for ax, key in zip(axes.flat, keys, strict=False):
         v = _numeric(rows, key)
         ax.hist(v, bins=min(20, max(5, v.size // 3)), color="#4a7ab5", edgecolor="white")
@@ -167,55 +183,68 @@ def _write_figures(result: CampaignResult, stats: dict[str, dict[str, float]], o
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[len(keys):]:
         ax.set_visible(False)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(f"{Path(result.mission).stem} in {Path(result.world).stem}: {len(rows)} "
+                 f"trials, {result.passed} passed", fontsize=11)
     fig.tight_layout()
-    dist = out / "distributions.png"
-    fig.savefig(dist, dpi=90)
-    plt.close(fig)
+    return fig
+
+
+def trial_run(result: CampaignResult, trial: TrialResult) -> RunFolder:
+    """A trial as run data for the reports' figures: its thinned track, balls, paths.
+
+    The state of each track sample comes from the trial's state changes, so the map is
+    coloured by state as a run report's is.
+    """
+    from missionkit.simrun.run import CONTROL_DT_S
+
+    track = np.array(trial.track_m, dtype=float).reshape(-1, 2)
+    t_s = np.arange(len(track)) * (TRACK_EVERY_TICKS * CONTROL_DT_S)
+    transitions = [{"t_s": ts, "from": src, "to": dest, "trigger": label}
+                   for ts, src, dest, label in trial.transitions]
+    summary = {"mission": Path(result.mission).stem, "world": Path(result.world).stem,
+               "seed": trial.row.get("seed"), "transitions": transitions}
+    scene = {
+        "objects": [{"id": ident, "colour": colour, "x_m": x, "y_m": y, "size_m": size,
+                     "role": role} for ident, colour, x, y, size, role in trial.objects],
+        "paths": [{"waypoints_m": [list(p) for p in path]} for path in trial.paths],
+    }
+    return RunFolder(columns={"t_s": t_s, "true_x_m": track[:, 0], "true_y_m": track[:, 1]},
+                     text={"state": states_at(t_s, transitions)}, summary=summary, scene=scene)
+
+
+def _worst_figure(result: CampaignResult) -> Figure:
+    """``worst.png``: the map of each worst trial (the run report's, small), two a row."""
+    from matplotlib.figure import Figure
+
+    from missionkit.reports.trajectory import draw_trajectory
 
     worst = [t for t in worst_trials(result) if t.track_m]
-    n = max(1, len(worst))
-    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 5.2), squeeze=False)
+    ncol = 2 if len(worst) > 1 else 1
+    nrow = max(1, math.ceil(len(worst) / ncol))
+    fig = Figure(figsize=(6.0 * ncol, 6.4 * nrow + 0.8), layout="constrained")
+    axes = fig.subplots(nrow, ncol, squeeze=False)
+    legend: dict[str, Any] = {}
     for ax, t in zip(axes.flat, worst, strict=False):
-        _draw_trial(ax, t)
+        for h in draw_trajectory(ax, trial_run(result, t), detail=False):
+            legend.setdefault(h.get_label(), h)
+        row = t.row
+        status = "error" if row.get("error") else ("passed" if t.passed else "failed")
+        ax.set_title(f"trial {row['trial']} (seed {row['seed']}): {status}", fontsize=9)
+        why = str(row.get("error") or row.get("failures") or "")
+        if why:
+            ax.text(0.01, 0.01, _wrap(why, 60), transform=ax.transAxes, fontsize=6.5,
+                    va="bottom", color="#a02020",
+                    bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"})
+    for ax in list(axes.flat)[len(worst):]:
+        ax.set_visible(False)
     if not worst:
+        axes[0][0].set_visible(True)
         axes[0][0].text(0.5, 0.5, "no trajectory (every trial errored)", ha="center")
     fig.suptitle(f"worst trials of {Path(result.mission).stem}", fontsize=11)
-    fig.tight_layout()
-    worst_png = out / "worst.png"
-    fig.savefig(worst_png, dpi=90)
-    plt.close(fig)
-    return [dist, worst_png]
-
-
-def _draw_trial(ax: Any, t: TrialResult) -> None:
-    from matplotlib.patches import Circle
-
-    for path in t.paths:
-        if path:
-            px = [p[1] for p in path]
-            py = [p[0] for p in path]
-            ax.plot(px, py, "--", color="#999999", lw=0.8)
-    if t.track_m:
-        ax.plot([p[1] for p in t.track_m], [p[0] for p in t.track_m], color="#1f5fa0", lw=1.1)
-        ax.plot(t.track_m[0][1], t.track_m[0][0], "o", color="#1f5fa0", ms=4)
-    for ident, colour, x, y, size, _role in t.objects:
-        face = _BALL_FACE.get(str(colour), "#a0a0a0")
-        ax.add_patch(Circle((y, x), max(size / 2.0, 0.6), facecolor=face,
-                            edgecolor="#000000" if colour != "black" else "#808080", lw=0.8))
-        ax.annotate(str(ident), (y, x), xytext=(3, 3), textcoords="offset points", fontsize=7)
-    row = t.row
-    status = "error" if row.get("error") else ("passed" if t.passed else "failed")
-    ax.set_title(f"trial {row['trial']} (seed {row['seed']}): {status}", fontsize=9)
-    why = str(row.get("error") or row.get("failures") or "")
-    if why:
-        ax.text(0.01, 0.01, _wrap(why, 60), transform=ax.transAxes, fontsize=6.5,
-                va="bottom", color="#a02020")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("east (m)", fontsize=8)
-    ax.set_ylabel("north (m)", fontsize=8)
-    ax.tick_params(labelsize=7)
-    ax.grid(alpha=0.3)
+    if legend:
+        fig.legend(handles=list(legend.values()), loc="outside lower center", ncol=4,
+                   fontsize=7, frameon=False)
+    return fig
 
 
 def _wrap(text: str, width: int) -> str:
@@ -231,7 +260,14 @@ def _wrap(text: str, width: int) -> str:
 
 
 def _write_html(result: CampaignResult, summary: dict[str, Any], out: Path) -> Path:
-    from missionkit.reports.html import figure, heading, key_value_table, page, table
+    from missionkit.reports.html import (
+        figure,
+        heading,
+        key_value_table,
+        page,
+        scroll_box,
+        table,
+    )
 
     s = summary
     head = [
@@ -257,7 +293,7 @@ def _write_html(result: CampaignResult, summary: dict[str, Any], out: Path) -> P
         heading("Worst trials"),
         table(["trial", "seed", "passed", "why", "re-run alone"], worst_rows),
         figure(out / "worst.png", "trajectories of the worst trials"),
-        heading("Every trial"), table(cols, trial_rows),
+        heading("Every trial"), scroll_box(table(cols, trial_rows)),
     ]
     path = out / "report.html"
     path.write_text(page(title, "\n".join(body)), encoding="utf-8")

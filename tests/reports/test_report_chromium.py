@@ -1,4 +1,8 @@
-"""The report page opened in headless Chromium, offline: it renders and every image decodes."""
+"""Pages opened in headless Chromium, offline: they render, every image decodes, they fit.
+
+The run report, and a campaign page whose table of every trial is wider than the window:
+it scrolls inside its own box, the page itself does not.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +16,8 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimg
 
+from missionkit.campaigns.campaign import CampaignResult, TrialResult
+from missionkit.campaigns.page import write_campaign
 from missionkit.reports import html as hp
 from missionkit.reports.figures import FIGURE_FILES
 from missionkit.reports.run_report import write_report
@@ -93,3 +99,36 @@ def test_a_broken_image_is_caught(tmp_path: Path) -> None:
     broken.write_text(hp.page("broken", body, script=hp.IMAGE_COUNT_SCRIPT))
     ok, total = _loaded_images(_chromium(tmp_path, "--dump-dom", broken.as_uri()))
     assert (ok, total) == (1, 2)
+
+
+#: Once loaded: does the page scroll sideways, does the trial table's box?
+_OVERFLOW_SCRIPT = """
+window.addEventListener("load", function () {
+  var page = document.documentElement, box = document.querySelector("div.scroll");
+  document.body.dataset.pageWider = String(page.scrollWidth > page.clientWidth);
+  document.body.dataset.boxScrolls = String(box.scrollWidth > box.clientWidth);
+  document.body.dataset.boxWidth = String(box.getBoundingClientRect().width);
+});
+"""
+
+
+def test_a_campaigns_wide_trial_table_scrolls_in_its_own_box(tmp_path: Path) -> None:
+    figures = {f"figure_{k:02d}_with_a_long_name_m": 1.5 + k for k in range(30)}
+    trials = [TrialResult({"trial": k, "seed": k, "passed": True, "duration_s": 100.0 + k,
+                           "task": "task3", "failures": "", "error": "", **figures},
+                          track_m=[(float(i), 0.5 * i) for i in range(50)])
+              for k in range(3)]
+    result = CampaignResult("missions/task3_rescue.yaml", "worlds/task3_iivc.yaml",
+                            "vessels/iivc_catamaran.yaml", trials, 1.0, 2, "processes")
+    html = write_campaign(result, tmp_path)[-1]
+    assert html.name == "report.html"
+    page = html.read_text(encoding="utf-8")
+    assert page.count('<div class="scroll">') == 1
+    html.write_text(page.replace("</body>", f"<script>{_OVERFLOW_SCRIPT}</script></body>"))
+    dom = _chromium(tmp_path, "--dump-dom", "--window-size=1280,1000", html.as_uri())
+    body = re.search(r"<body([^>]*)>", dom)
+    assert body, dom[:500]
+    assert 'data-page-wider="false"' in body.group(1), body.group(0)
+    assert 'data-box-scrolls="true"' in body.group(1), body.group(0)
+    width = re.search(r'data-box-width="([\d.]+)"', body.group(1))
+    assert width and float(width.group(1)) <= 1100.0  # the page's column, not the table
