@@ -102,17 +102,18 @@ def _write_figures(folder: Path) -> bool:
 
 def cmd_sim(args: argparse.Namespace) -> int:
     """Handler of ``missionkit sim``; returns the exit code (0 ran, 1 could not run)."""
+    from missionkit.engine.trace import StateChange
     from missionkit.logs.recorder import McapLogError, McapRecorder
     from missionkit.simrun.folder import MCAP_FILE, write_run_folder
-    from missionkit.simrun.run import SimRun, Transition, run_simulation
+    from missionkit.simrun.run import SimRun, run_simulation
     from missionkit.simrun.setup import SimRunError
 
     out = sys.stdout
     progress = _Progress(out, args.quiet)
     world = args.world or default_world()
 
-    def on_transition(tr: Transition) -> None:
-        progress.line(f"t={tr.t_s:.1f} s  {tr.source} -> {tr.dest}  ({tr.label})")
+    def on_transition(tr: StateChange) -> None:
+        progress.line(f"t={tr.t_s:.1f} s  {tr.source} -> {tr.dest}  ({tr.trigger})")
 
     def folder_of(run: SimRun) -> Path:
         return Path(args.out) if args.out else Path("runs") / f"{run.mission}-{args.seed}"
