@@ -28,7 +28,8 @@ from typing import Any
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
 from missionkit.links.liveview import MAP_TO_LOCAL_QUATERNION, pose_quaternion
-from missionkit.logs.recorder import NAV_PROTO, McapLogError, encode_nav
+from missionkit.logs.encode import encode_nav
+from missionkit.logs.schemas import NAV_PROTO, McapLogError
 
 __all__ = ["ONBOARD_CHANNELS", "ONBOARD_JSON_SCHEMAS", "OnboardMcapSink"]
 

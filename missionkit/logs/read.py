@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from missionkit.guidance.state import NavState
-from missionkit.logs.recorder import NAV_PROTO, TRUTH_PROTO
+from missionkit.logs.schemas import PROTO_RECORDS
 from missionkit.perception.types import TrackedObject
 
 __all__ = ["LoggedMessage", "McapReadError", "RecordedTick", "RunLogFile", "read_run"]
@@ -138,20 +138,15 @@ def _track(d: dict[str, Any]) -> TrackedObject:
                          num(d["size_m"]))
 
 
-_FLAT = {p.name: p for p in (NAV_PROTO, TRUTH_PROTO)}
+_FLAT = PROTO_RECORDS
 
 
 def _flat(name: str, data: bytes, where: str) -> dict[str, Any]:
-    record = _FLAT[name]
     try:
-        values = record.struct.unpack(data)
+        return dict(_FLAT[name].unpack(data))
     except Exception:
         raise McapReadError(f"{where}: a {name} message of {len(data)} bytes is not the "
                             f"layout this missionkit writes") from None
-    out: dict[str, Any] = {"tick": values[1]}
-    for i, name_ in enumerate(record.fields):
-        out[name_] = values[3 + 2 * i]
-    return out
 
 
 def read_run(path: str | Path, *, decode_protobuf: bool = False,
