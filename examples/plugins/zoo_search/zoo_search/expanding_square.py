@@ -1,0 +1,113 @@
+"""`expanding_square`: the expanding-square search round a datum (IAMSAR vol. II).
+
+Declared the way docs/plugins.md asks: a `Params` model, a `checker` for the geometry,
+`declares` returning a `SweepsArea` (so the seeded `task3` layout puts balls in the
+square and the scorers treat it as a sweep) and the behaviour named by string.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Literal
+
+from pydantic import Field
+
+from missionkit.engine.plugin import (
+    ActionSpec,
+    Angle,
+    CheckContext,
+    Finding,
+    Length,
+    Params,
+    Point,
+    Speed,
+    SweepsArea,
+)
+from zoo_search.geometry import expanding_square_points, inside
+
+MIN_SPACING_M = 4.0  # a leg shorter than this is inside the boat's turning circle
+
+
+class ExpandingSquareParams(Params):
+    """Legs of s, s, 2s, 2s, 3s, ... from the datum, each turning 90 deg to starboard."""
+
+    centre: Point = Field(description="the datum: where the search starts")
+    legs: int = Field(8, ge=2, le=40, description="number of legs after the datum")
+    spacing: Length = Field(8.0, gt=0, description="track spacing: the first leg's length")
+    first_course: Angle = Field(0.0, description="course of the first leg, clockwise from north")
+    speed: Speed | None = Field(None, gt=0, description="cruise speed; default: the mission's")
+    victory_radius: Length | None = Field(
+        None, gt=0, description="distance to go at which a leg is done; default: the mission's"
+    )
+    corners: Literal["none", "turn_in_place"] = Field(
+        "none", description="corner strategy at each turn, as in follow_path"
+    )
+    turn_threshold: Length = Field(
+        3.0, gt=0, description="with turn_in_place: distance to go at which the pivot starts"
+    )
+    heading_tolerance: Angle = Field(
+        math.radians(10.0),
+        gt=0,
+        description="with turn_in_place: heading error to the next leg that ends the pivot",
+    )
+
+
+def points(params: ExpandingSquareParams) -> list[tuple[float, float]]:
+    c = params.centre
+    return expanding_square_points((c.x, c.y), params.legs, params.spacing, params.first_course)
+
+
+def check(params: ExpandingSquareParams, ctx: CheckContext) -> Iterable[Finding]:
+    findings: list[Finding] = []
+    if params.spacing < MIN_SPACING_M:
+        findings.append(
+            Finding(
+                ("spacing",),
+                "geometry",
+                f"spacing {params.spacing:g} m is below {MIN_SPACING_M:g} m: the first legs "
+                "are shorter than the boat turns",
+                hint=f"use a spacing of at least {MIN_SPACING_M:g} m",
+            )
+        )
+    if ctx.geofence:
+        fence = [(p.x, p.y) for p in ctx.geofence]
+        outside = [i for i, p in enumerate(points(params)) if not inside(p, fence)]
+        if outside:
+            findings.append(
+                Finding(
+                    ("legs",),
+                    "geometry",
+                    f"turning point {outside[0]} of the expanding square lies outside the geofence",
+                    hint="fewer legs, a smaller spacing or a datum further inside",
+                )
+            )
+    return findings
+
+
+def declares(params: ExpandingSquareParams) -> list[SweepsArea]:
+    # The square is not centred on the datum (it grows right of the first course), so
+    # declare the bounding box of the turning points, grown by half a spacing.
+    pts = points(params)
+    half = params.spacing / 2.0
+    lo_x, hi_x = min(p[0] for p in pts) - half, max(p[0] for p in pts) + half
+    lo_y, hi_y = min(p[1] for p in pts) - half, max(p[1] for p in pts) + half
+    area = [
+        Point(x=lo_x, y=lo_y),
+        Point(x=hi_x, y=lo_y),
+        Point(x=hi_x, y=hi_y),
+        Point(x=lo_x, y=hi_y),
+    ]
+    return [SweepsArea(area=tuple(area), start=params.centre, lane_spacing_m=params.spacing)]
+
+
+ACTION = ActionSpec(
+    name="expanding_square",
+    params=ExpandingSquareParams,
+    summary="Expanding-square search round a datum: legs s, s, 2s, 2s, ... turning right.",
+    needs=("nav", "plan"),
+    behaviour="zoo_search.behaviours:ExpandingSquare",
+    checker=check,
+    declares=declares,
+    declaration_kinds=(SweepsArea,),
+)
