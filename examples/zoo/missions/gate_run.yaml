@@ -2,8 +2,8 @@
 # What it does: follows the line A (0, 0) -> B (120, 0) north; when both green balls of
 # a gate are tracked it leaves the line for gate_center (5 m before the gate's middle,
 # the middle, 5 m beyond), then rejoins the line; after the second gate it runs on to B
-# and stops there. World: examples/zoo/worlds/zoo_gates.yaml (gates 7 m wide at 30 m
-# and 85 m, the second one skewed and 0.4 m off the line).
+# and stops there. World: examples/zoo/worlds/zoo_gates.yaml (the task2 layout draws
+# both gates for each seed: 6-8 m wide, 15-25 m from either end, skewed up to 10 deg).
 # What it promises: each gate crossed between its two balls, northbound, within 1 m of
 # its centre; never closer than 2 m to a green ball (keep-clear, hull to centre 2 m);
 # no contact; completed within 6 min; inside the geofence.
