@@ -64,6 +64,7 @@ class LegsBehaviour(ActionBehaviour):
             turn_threshold_m=getattr(p, "turn_threshold", 3.0),
             heading_tolerance_rad=getattr(p, "heading_tolerance", math.radians(10.0)),
             slow_before_corners=getattr(p, "slow_down", False),
+            lookahead_m=getattr(p, "lookahead", None),
         )
 
     def retuned(self) -> None:

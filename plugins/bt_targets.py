@@ -13,6 +13,7 @@ import math
 from py_trees.common import Status
 
 from missionkit.engine.behaviour import ActionBehaviour
+from missionkit.engine.clearance import Zone, enclosing_zone, group_zones, plan_distance_m
 from missionkit.engine.world import Plan, TrackedObject
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, HoldHeading, Stop
 
@@ -33,11 +34,12 @@ class _TargetLegs(ActionBehaviour):
         self.target: TrackedObject | None = None
         self.marked = False
 
-    def _begin(self, target: TrackedObject, points: list[XY], first_numbered: int) -> None:
+    def _begin(self, target: TrackedObject, points: list[XY], first_numbered: int,
+               numbered: tuple[int, ...] | None = None) -> None:
         key = (self.plugin, target.id, next(_entries))
         # No point of the plan in another ball's keep-clear zone.
         points = [self.world.outside_zones(p, ignore=target.id) for p in points]
-        self.plan = self.world.plan(key, tuple(points), first_numbered)
+        self.plan = self.world.plan(key, tuple(points), first_numbered, numbered)
         self.target = target
         self.world.lock(target)
         # Switch legs early by at most half the shortest leg, so a small circle is
@@ -50,7 +52,13 @@ class _TargetLegs(ActionBehaviour):
             waypoints=plan.waypoints,
             victory_radius_m=min(self.param_or_default("victory_radius"), 0.5 * shortest),
             speed_mps=self.param_or_default("speed"),
+            lookahead_m=self.lookahead(),
         )
+
+    def lookahead(self) -> float | None:
+        """The LOS lookahead of the plan's legs: the params', else the mission's."""
+        value = getattr(self.params, "lookahead", None)
+        return float(value) if value is not None else None
 
     def retuned(self) -> None:
         if self.plan is not None:
@@ -115,13 +123,72 @@ class Orbit(_TargetLegs):
                 )) > 0
         else:
             clockwise = p.direction == "clockwise"
+        centre, radius, between = self._circle(target)
+        self._radius_m = radius
         bearing = math.atan2(nav.y_m - centre[1], nav.x_m - centre[0])
-        points = planning.orbit(centre, p.radius, p.points, bearing, clockwise, p.overlap)
-        self._begin(target, [(nav.x_m, nav.y_m), *points], first_numbered=1)
+        distance = math.hypot(nav.x_m - centre[0], nav.y_m - centre[1])
+        entry: list[XY] = []
+        if distance > radius + 0.5:
+            # Join the circle where the way from the boat touches it, not straight in
+            # (a right-angle turn onto a small circle swings the boat in toward the ball).
+            bearing += (1.0 if clockwise else -1.0) * math.acos(radius / distance)
+            entry = [(centre[0] + radius * math.cos(bearing),
+                      centre[1] + radius * math.sin(bearing))]
+        points = planning.orbit(centre, radius, p.points * between, bearing, clockwise,
+                                p.overlap)
+        # The points counted (`arrived(n)`) are the params' N; those between them keep
+        # the legs outside the target's own keep-clear zone.
+        first = 1 + len(entry)
+        numbered = tuple(first - 1 + between * (k + 1) for k in range(p.points))
+        self._begin(target, [(nav.x_m, nav.y_m), *entry, *points], first_numbered=first,
+                    numbered=numbered)
         self.feedback_message = (
             f"circling ball {target.id} {'clockwise' if clockwise else 'anticlockwise'}"
         )
         return True
+
+
+    def _circle(self, target: TrackedObject) -> tuple[XY, float, int]:
+        """Centre and radius of the circle to fly, and the legs per counted point.
+
+        The params' radius round the target; the orbit aims outside the target's own
+        clearance: at least the planner's zone of a kept-clear target plus 0.3 m, and
+        enough points between the counted ones that even the legs (chords) stay outside
+        it. When other kept-clear objects lie so close that no such circle passes
+        between them and the target, the circle goes round the whole group (its
+        enclosing circle), which still winds round the target.
+        """
+        p = self.params
+        radius = float(p.radius)
+        inner = 0.0  # nearest the legs may come to the circle's centre
+        clearance = self.world.clearance_of(target.colour)
+        if clearance is not None:
+            inner = plan_distance_m(clearance, target.sigma_m) + 0.1
+            radius = max(radius, inner + 0.3)
+        centre = (target.x_m, target.y_m)
+        # Zones the circle would cut (their own groups with them): fly round them too.
+        zones = self.world.keep_clear_zones(target.id)
+        cut = [g for g in group_zones(zones) if any(
+            math.dist(z.centre, centre) < radius + z.radius_m + 0.3 for z in g)]
+        if cut:
+            own = Zone(frozenset((target.id,)), centre, radius)
+            around = enclosing_zone([own, *(z for g in cut for z in g)])
+            centre, inner = around.centre, around.radius_m
+            radius = inner + 0.5
+        step = (2.0 * math.pi + p.overlap) / p.points
+        between = 1
+        while radius * math.cos(0.5 * step / between) < inner and between < 12:
+            between += 1
+        return centre, radius, between
+
+
+    def lookahead(self) -> float | None:
+        # A lookahead longer than the circle is small (the mission's 3.8 m round a 4 m
+        # orbit) cuts inside and drifts out on the chords: at most half the radius.
+        own = super().lookahead()
+        if own is not None:
+            return own
+        return min(float(self.ctx.guidance.lookahead), 0.5 * self._radius_m)
 
 
 class Avoid(_TargetLegs):
@@ -197,9 +264,12 @@ class Approach(ActionBehaviour):
             self.world.lock(target)
             aim = (target.x_m, target.y_m)
             if self.req is None or math.hypot(aim[0] - self.req.x_m, aim[1] - self.req.y_m) > 0.5:
-                self.req = ApproachPoint(
-                    aim[0], aim[1], self.param_or_default("speed"), max(p.stop_distance, 0.5)
-                )
+                # A target kept clear of is approached to its zone's edge, no nearer.
+                clearance = self.world.clearance_of(target.colour)
+                arrive = max(p.stop_distance, 0.5)
+                if clearance is not None:
+                    arrive = max(arrive, plan_distance_m(clearance, target.sigma_m))
+                self.req = ApproachPoint(aim[0], aim[1], self.param_or_default("speed"), arrive)
         if self.req is None:
             self.request(_STOP)
             self.feedback_message = f"no {p.colour} ball in sight"

@@ -1,4 +1,4 @@
-"""The safety layer: what every request passes before guidance carries it out.
+"""The safety layer: what every request passes before guidance, and every command after it.
 
 Whatever asks (the state's action, the operator's pause, a failsafe's hold or return
 to launch), the request goes through the same two checks, in this order:
@@ -9,6 +9,10 @@ to launch), the request goes through the same two checks, in this order:
 2. **Keep-clear.** :class:`~missionkit.engine.keepclear.KeepClear` bends the request
    around every object of a ``keep_clear`` colour the world model knows (tracked now
    or remembered where it was).
+
+Then the autopilot's command goes through the **command guard**
+(:mod:`missionkit.control.guard`): keep-clear as a hard limit on the thrusters, for when
+plans, currents or a turning hull would carry the boat closer than the clearance.
 
 The layer is rebuilt when the engine swaps its mission (new rules, new fence).
 """
@@ -21,9 +25,13 @@ from collections.abc import Sequence
 
 from missionkit.engine.keepclear import KeepClear, KeepClearRule
 from missionkit.engine.world import WorldModel
+from missionkit.guidance.mixing import CtrlCommand, DiffCommand
 from missionkit.guidance.requests import ApproachPoint, GuidanceRequest, HoldPosition
+from missionkit.guidance.state import NavState
 from missionkit.mission.geometry import point_in_polygon
 from missionkit.mission.model import Mission
+
+from .guard import CommandGuard, GuardLimits
 
 __all__ = ["SafetyLayer", "nearest_inside"]
 
@@ -36,13 +44,15 @@ class SafetyLayer:
     Args:
         mission: The mission whose ``keep_clear`` rules and geofence apply.
         fence_margin_m: How far inside the fence a moved point goes.
+        guard_limits: What the command guard assumes of the boat.
     """
 
-    def __init__(self, mission: Mission, fence_margin_m: float = 3.0) -> None:
+    def __init__(self, mission: Mission, fence_margin_m: float = 3.0,
+                 guard_limits: GuardLimits | None = None) -> None:
         self.mission = mission
-        self.keep_clear = KeepClear(
-            [KeepClearRule(k.colour, float(k.clearance)) for k in mission.keep_clear]
-        )
+        rules = [KeepClearRule(k.colour, float(k.clearance)) for k in mission.keep_clear]
+        self.keep_clear = KeepClear(rules)
+        self.guard = CommandGuard(rules, guard_limits)
         fence = mission.limits.geofence
         self.fence: tuple[XY, ...] | None = (
             tuple(p.as_tuple() for p in fence) if fence else None
@@ -60,6 +70,11 @@ class SafetyLayer:
                 request = dataclasses.replace(request, x_m=x, y_m=y)
                 self.fenced += 1
         return self.keep_clear.apply(request, world)
+
+    def filter_command(self, command: CtrlCommand | DiffCommand, nav: NavState,
+                       world: WorldModel, t_s: float) -> CtrlCommand | DiffCommand:
+        """The command to send: the autopilot's, unless the guard must change it."""
+        return self.guard.filter(command, nav, world, t_s)
 
 
 def nearest_inside(point: XY, polygon: Sequence[XY], margin_m: float) -> XY:

@@ -19,8 +19,10 @@ its sinks (where the command goes, what is logged). One :meth:`ControlStep.step`
    keep-clear, for plans and overrides alike;
 8. **autopilot**: the request (with its plan's progress along the legs, which
    guidance alone advances) -> actuator command;
-9. **feedback** to the engine (the desired heading its triggers read);
-10. **command out**: returned in the :class:`StepResult` for the driver's sink.
+9. **command guard** (the safety layer's second half): keep-clear as a hard limit
+   on the thrusters, whatever the plan, the current or a turning hull do;
+10. **feedback** to the engine (the desired heading its triggers read);
+11. **command out**: returned in the :class:`StepResult` for the driver's sink.
 """
 
 from __future__ import annotations
@@ -38,10 +40,12 @@ from missionkit.engine.world import TrackedObject
 from missionkit.guidance.autopilot import Autopilot, AutopilotOutput
 from missionkit.guidance.mixing import CtrlCommand, DiffCommand
 from missionkit.guidance.requests import FollowLegs, GuidanceRequest
+from missionkit.guidance.speed import SpeedTable
 from missionkit.guidance.state import NavState
 from missionkit.mission.model import Mission
 from missionkit.sim.params import VesselParams
 
+from .guard import GuardEvent, GuardLimits
 from .safety import SafetyLayer
 from .tuning import AUTOPILOT_KEYS, PARAMS, ControlSetupError, Output, Tuning, build_autopilot
 
@@ -63,11 +67,13 @@ class StepResult:
         request: The request guidance carried out: ``planned``, or the override in
             force, after the safety layer (None without a solution).
         output: The autopilot's output (None without a solution).
-        command: The command for the low-level controller (zero without a solution).
+        command: The command for the low-level controller (zero without a solution):
+            the autopilot's, or the command guard's when it had to change it.
         changes: State changes made in this step.
         fired: The trigger or event that fired, if any.
         fault: A plugin's exception recorded in this step, if any.
         override: Why an override is in force (empty if none).
+        guard: Events of the command guard in this step (it limited, escaped, let go).
     """
 
     t_s: float
@@ -81,6 +87,7 @@ class StepResult:
     fired: str | None = None
     fault: Fault | None = None
     override: str = ""
+    guard: tuple[GuardEvent, ...] = ()
 
 
 class ControlStep:
@@ -93,12 +100,14 @@ class ControlStep:
             guidance values if None).
     """
 
-    def __init__(self, engine: Engine, autopilot: Autopilot, tuning: Tuning | None = None
-                 ) -> None:
+    def __init__(self, engine: Engine, autopilot: Autopilot, tuning: Tuning | None = None,
+                 guard_limits: GuardLimits | None = None) -> None:
         self.engine = engine
         self.autopilot = autopilot
         self.tuning = tuning if tuning is not None else Tuning.of_mission(engine.mission)
-        self.safety = SafetyLayer(engine.mission)
+        self.guard_limits = guard_limits or GuardLimits(
+            speed_table=SpeedTable(autopilot.config.speed_table))
+        self.safety = SafetyLayer(engine.mission, guard_limits=self.guard_limits)
         self._mission = engine.mission
         self._override: GuidanceRequest | None = None
         self._override_reason = ""
@@ -130,7 +139,8 @@ class ControlStep:
         tuning = tuning if tuning is not None else Tuning.of_mission(mission)
         autopilot = build_autopilot(mission, vessel, tuning=tuning, overrides=overrides,
                                     output=output)
-        return cls(engine, autopilot, tuning)
+        limits = GuardLimits.of_vessel(vessel, SpeedTable(autopilot.config.speed_table))
+        return cls(engine, autopilot, tuning, limits)
 
     # -- what drivers call between steps ------------------------------------------------
 
@@ -209,7 +219,7 @@ class ControlStep:
         tick = engine.tick(t_s)
         if engine.mission is not self._mission:  # a mission was swapped in
             self._mission = engine.mission
-            self.safety = SafetyLayer(engine.mission)
+            self.safety = SafetyLayer(engine.mission, guard_limits=self.guard_limits)
             self._apply_guidance_tuning()
         request = self._override if self._override is not None else tick.request
         request = self.safety.apply(request, world)
@@ -221,9 +231,13 @@ class ControlStep:
             else:
                 plan.progress.forget_errors()  # guidance is not on the plan this tick
         out = self.autopilot.step(nav, request, dt_s, progress)
+        guard = self.safety.guard
+        n_events = len(guard.events)
+        command = self.safety.filter_command(out.command, nav, world, t_s)
         engine.feedback(out)
-        return StepResult(t_s, nav, engine.state, tick.request, request, out, out.command,
-                          self._changes(), tick.fired, tick.fault, self._override_reason)
+        return StepResult(t_s, nav, engine.state, tick.request, request, out, command,
+                          self._changes(), tick.fired, tick.fault, self._override_reason,
+                          tuple(guard.events[n_events:]))
 
     # -- internals ---------------------------------------------------------------------
 

@@ -1,14 +1,23 @@
 """Keep-clear zones: bend whatever plan is active around objects never to approach.
 
+**Distances.** A clearance is kept between the boat's reference point (its navigation
+position) and the object's centre. The command guard (:mod:`missionkit.control.guard`)
+holds the boat at :func:`keep_distance_m`: the clearance plus a navigation margin and
+the track's own uncertainty, so the true distance stays above the clearance. This
+planner bends plans round zones :data:`PLAN_MARGIN_M` wider still
+(:func:`plan_distance_m`), so a plan it made never runs into the guard.
+
 Beside the state's own action (as MOOS-IvP's AvoidObstacle runs beside other
 behaviours), the engine checks the stretch of the request ahead of the boat -
 from the boat to the active waypoint of a leg request, or to the point of an
-approach - against every tracked object of a keep-clear colour. When that
-stretch passes closer than the clearance, the request is replaced by a detour:
-boat -> two points beside the object, at clearance + margin from it, one
-clearance before and one after it along the track -> the original target. Once
-the second point is passed the original request resumes; guidance takes its plan up
-on the leg the plan had reached (the plan's progress is not advanced by a detour).
+approach - against every keep-clear zone of the objects the world model knows.
+Zones that overlap, or leave less than :data:`PASSAGE_M` of water between them, are
+one obstacle (their enclosing circle): the boat goes round the group, not between.
+When that stretch passes through a zone, the request is replaced by a detour:
+boat -> two points beside the zone, ``margin_m`` outside it, one radius before and
+one after it along the track -> the original target. Once the second point is passed
+the original request resumes; guidance takes its plan up on the leg the plan had
+reached (the plan's progress is not advanced by a detour).
 
 The filter is one stage of the control step's safety layer
 (:mod:`missionkit.control.safety`): it bends every request, the state's plan or an
@@ -18,18 +27,17 @@ override (a failsafe's return, the operator's pause) alike.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, GuidanceRequest, TurnInPlace
 
-from .world import TrackedObject, WorldModel
+from .clearance import Zone, enclosing_zone, group_zones, plan_distance_m
+from .world import WorldModel
 
 XY = tuple[float, float]
 #: Two requests whose goals are closer than this are the same goal re-planned.
 INTENT_SAME_M = 3.0
-
-
 @dataclass(frozen=True, slots=True)
 class KeepClearRule:
     """Objects of ``colour`` must stay at least ``clearance_m`` from the boat."""
@@ -41,7 +49,7 @@ class KeepClearRule:
 @dataclass
 class _Detour:
     original: GuidanceRequest
-    obstacle_id: int
+    zone: Zone
     point: XY
     request: FollowLegs
     pivot: TurnInPlace | None = None
@@ -56,24 +64,20 @@ class KeepClear:
 
     Args:
         rules: The mission's `keep_clear` entries.
-        margin_m: Extra distance beyond the clearance for the detour point.
+        margin_m: Extra distance beyond the zone for the detour points.
         reached_m: Distance at which the detour point counts as passed.
     """
 
     def __init__(
-        self, rules: Sequence[KeepClearRule], margin_m: float = 1.5, reached_m: float = 2.0
+        self, rules: Sequence[KeepClearRule], margin_m: float = 1.0, reached_m: float = 2.0
     ) -> None:
         self.rules = tuple(rules)
+        self._clearance = {r.colour: r.clearance_m for r in self.rules}
         self.margin_m = margin_m
         self.reached_m = reached_m
         self.pivot_done_rad = math.radians(20.0)
         self._detour: _Detour | None = None
         self.detours = 0
-        self.pivots = 0
-        #: The bow's ray checked against the zones: this many seconds of travel, and
-        #: at least ``ray_min_m``.
-        self.ray_s = 2.5
-        self.ray_min_m = 4.0
         #: Shortest time between two plans of a detour (see ``_new_on_the_way``).
         self.replan_s = 3.0
 
@@ -93,13 +97,14 @@ class KeepClear:
                 self._detour = None  # the action changed its mind; judge afresh
             elif math.dist(boat, det.point) < self.reached_m or (
                 math.dist(boat, det.exit_of[0]) >= det.exit_of[1] if det.exit_of
-                else _passed(boat, det)
+                else _passed(boat, det, self.reached_m)
             ):
                 self._detour = None
                 return request
-            elif self._new_on_the_way(det, boat, world):
-                # Another object lies on the way round: plan afresh from here, on the
-                # leg the plan has reached.
+            elif self._new_on_the_way(det, boat, world) or self._pushed_in(det, boat, world):
+                # Another object lies on the way round, or the sea pushed the boat into
+                # the zone it goes round: plan afresh from here, on the leg the plan has
+                # reached (a boat inside a zone gets a way straight out first).
                 self._detour = None
             else:
                 det.original = request  # the same goal, re-planned on a newer fix
@@ -113,18 +118,23 @@ class KeepClear:
         target = _target_point(request, world)
         if target is None:
             return request
-        hit = self._first_conflict(boat, target, world)
-        if hit is None:
-            return self._turning_into_zone(request, boat, target, world)
-        obstacle, clearance = hit
-        centre = (obstacle.x_m, obstacle.y_m)
-        before, after = self._detour_points(boat, target, obstacle, clearance)
+        zone = self._first_conflict(boat, target, world)
+        if zone is None:
+            return request
+        centre, clearance = zone.centre, zone.radius_m
+        before, after = self._detour_points(boat, target, zone)
         exit_of = None
         if math.dist(boat, centre) < clearance:
             # Inside the zone already: straight out to its edge beside the object, then
             # on to the goal (a point "after" the object could lie behind the boat).
             points: tuple[XY, ...] = (boat, before, target)
             after, exit_of = before, (centre, clearance)
+        elif _short_of(target, boat, after):
+            # The goal lies beside the zone, short of the point after it (an orbit's
+            # next point): round the zone's near side to the goal itself.
+            points = (boat, before, target) if math.dist(boat, before) > 0.5 else (
+                before, target)
+            after = target
         elif math.dist(boat, before) > 0.5:
             points = (boat, before, after, target)
         else:
@@ -137,12 +147,18 @@ class KeepClear:
         first = points[1] if points[0] == boat else points[0]
         heading = math.atan2(first[1] - boat[1], first[0] - boat[0])
         pivot = None
-        near = math.dist(boat, (obstacle.x_m, obstacle.y_m)) < clearance + 2 * self.margin_m + 3
+        near = math.dist(boat, centre) < clearance + 2 * self.margin_m + 3
         if near and abs(math.remainder(heading - nav.heading_rad, 2 * math.pi)) > math.pi / 3:
-            pivot = TurnInPlace(heading, self.pivot_done_rad, hold_surge=True)
-        self._detour = _Detour(request, obstacle.id, after, detour, pivot, world.t_s, exit_of)
+            pivot = TurnInPlace(heading, self.pivot_done_rad, hold_surge=True, hold_at=boat)
+        self._detour = _Detour(request, zone, after, detour, pivot, world.t_s, exit_of)
         self.detours += 1
         return pivot or detour
+
+    def _pushed_in(self, det: _Detour, boat: XY, world: WorldModel) -> bool:
+        """The boat is inside the zone its detour goes round (wind, current, a wide
+        turn), and the detour is not already the way out; judged at most every second."""
+        return (det.exit_of is None and world.t_s - det.planned_t_s >= 1.0
+                and math.dist(boat, det.zone.centre) < det.zone.radius_m)
 
     def _new_on_the_way(self, det: _Detour, boat: XY, world: WorldModel) -> bool:
         """Another object's zone lies on the way from the boat to the detour's end
@@ -150,64 +166,51 @@ class KeepClear:
         most every :attr:`replan_s`, so two objects cannot make it re-plan every tick."""
         if world.t_s - det.planned_t_s < self.replan_s:
             return False
-        return self._first_conflict(boat, det.point, world, skip=det.obstacle_id) is not None
-
-    def _turning_into_zone(
-        self, request: GuidanceRequest, boat: XY, target: XY, world: WorldModel
-    ) -> GuidanceRequest:
-        """The way to the goal is clear but the bow points into a zone close ahead (the
-        boat is turning toward the goal through it, say, after an orbit): turn on the
-        spot to face the goal, then go on. Nothing is remembered: the next tick judges
-        afresh."""
-        nav = world.nav
-        assert nav is not None
-        reach = max(self.ray_min_m, self.ray_s * nav.sog_mps)
-        ahead = (boat[0] + reach * math.cos(nav.heading_rad),
-                 boat[1] + reach * math.sin(nav.heading_rad))
-        bearing = math.atan2(target[1] - boat[1], target[0] - boat[0])
-        if abs(math.remainder(bearing - nav.heading_rad, 2 * math.pi)) < self.pivot_done_rad:
-            return request
-        for _obj, centre, clearance in self._zones(world, target):
-            s, d = _segment_distance(centre, boat, ahead)
-            if d < clearance and s > 0.0:
-                self.pivots += 1
-                return TurnInPlace(bearing, self.pivot_done_rad, hold_surge=True)
-        return request
+        return self._first_conflict(boat, det.point, world, skip=det.zone.ids) is not None
 
     def _first_conflict(
-        self, boat: XY, target: XY, world: WorldModel, skip: int | None = None
-    ) -> tuple[TrackedObject, float] | None:
-        best: tuple[float, TrackedObject, float] | None = None
-        for track, centre, clearance in self._zones(world, target, skip):
-            s, d = _segment_distance(centre, boat, target)
-            if d >= clearance or s >= 1.0:
+        self, boat: XY, target: XY, world: WorldModel, skip: frozenset[int] = frozenset()
+    ) -> Zone | None:
+        best: tuple[float, Zone] | None = None
+        for zone in self.zones(world, target, skip):
+            s, d = _segment_distance(zone.centre, boat, target)
+            if d >= zone.radius_m or s >= 1.0:
                 continue
-            if s == 0.0 and _leaving(boat, target, centre):
+            if s == 0.0 and _leaving(boat, target, zone.centre):
                 continue  # inside the zone already, and heading out of it
             if best is None or s < best[0]:
-                best = (s, track, clearance)
-        return None if best is None else (best[1], best[2])
+                best = (s, zone)
+        return None if best is None else best[1]
 
-    def _zones(
-        self, world: WorldModel, target: XY, skip: int | None = None
-    ) -> Iterator[tuple[TrackedObject, XY, float]]:
-        """(object, centre, clearance) of every keep-clear zone to bend around: objects
-        of a rule's colour, except ``skip`` and those whose zone holds the goal itself
-        (nothing to bend around then)."""
-        obstacles = world.obstacles()
-        for rule in self.rules:
-            for obj in obstacles:
-                if obj.colour != rule.colour or obj.id == skip:
-                    continue
-                centre = (obj.x_m, obj.y_m)
-                if math.dist(centre, target) >= rule.clearance_m:
-                    yield obj, centre, rule.clearance_m
+    def zones(
+        self, world: WorldModel, target: XY | None = None, skip: frozenset[int] = frozenset()
+    ) -> list[Zone]:
+        """The zones to bend round on the way to ``target``: every known object of a
+        rule's colour (but ``skip``, and the target the state works on: its approach
+        and its orbit are planned round its zone, and the command guard holds the
+        boat out of it), overlapping ones grouped; a group whose circle holds the
+        target is bent round object by object, and an object whose own zone holds the
+        target is left out (nothing to bend round then)."""
+        single = []
+        for obj in world.obstacles():
+            clearance = self._clearance.get(obj.colour) if obj.colour is not None else None
+            if clearance is None or obj.id in skip or obj.id == world.target_id:
+                continue
+            single.append(Zone(frozenset((obj.id,)), (obj.x_m, obj.y_m),
+                               plan_distance_m(clearance, obj.sigma_m)))
+        out = []
+        for group in group_zones(single):
+            merged = enclosing_zone(group)
+            if target is None or math.dist(merged.centre, target) >= merged.radius_m:
+                out.append(merged)
+                continue
+            out.extend(z for z in group
+                       if target is None or math.dist(z.centre, target) >= z.radius_m)
+        return out
 
-    def _detour_points(
-        self, boat: XY, target: XY, obstacle: TrackedObject, clearance: float
-    ) -> tuple[XY, XY]:
-        """Points abeam of the obstacle on the side the track passes, before and after it."""
-        centre = (obstacle.x_m, obstacle.y_m)
+    def _detour_points(self, boat: XY, target: XY, zone: Zone) -> tuple[XY, XY]:
+        """Points abeam of the zone on the side the track passes, before and after it."""
+        centre, radius = zone.centre, zone.radius_m
         dx, dy = target[0] - boat[0], target[1] - boat[1]
         length = math.hypot(dx, dy) or 1.0
         tx, ty = dx / length, dy / length
@@ -217,13 +220,13 @@ class KeepClear:
         norm = math.hypot(nx, ny)
         if norm < 1e-6:  # dead ahead: leave it to port (pass on its starboard side)
             nx, ny, norm = -ty, tx, 1.0
-        k = (clearance + self.margin_m) / norm
+        k = (radius + self.margin_m) / norm
         side = (centre[0] + nx * k, centre[1] + ny * k)
         if s == 0.0:  # inside the zone: out to its edge first, square to the object
-            return side, (side[0] + clearance * tx, side[1] + clearance * ty)
+            return side, (side[0] + radius * tx, side[1] + radius * ty)
         return (
-            (side[0] - clearance * tx, side[1] - clearance * ty),
-            (side[0] + clearance * tx, side[1] + clearance * ty),
+            (side[0] - radius * tx, side[1] - radius * ty),
+            (side[0] + radius * tx, side[1] + radius * ty),
         )
 
 
@@ -256,13 +259,27 @@ def _leaving(boat: XY, target: XY, centre: XY) -> bool:
         target[1] - boat[1]) * (boat[1] - centre[1]) > 0.0
 
 
+def _short_of(target: XY, boat: XY, after: XY) -> bool:
+    """The target comes before ``after`` along the way from the boat."""
+    dx, dy = target[0] - boat[0], target[1] - boat[1]
+    return (after[0] - boat[0]) * dx + (after[1] - boat[1]) * dy > dx * dx + dy * dy
+
+
 def _speed_of(request: GuidanceRequest) -> float:
     return float(getattr(request, "speed_mps", 1.0))
 
 
-def _passed(boat: XY, det: _Detour) -> bool:
-    """The boat is beyond the detour point along the detour's last leg."""
-    (x0, y0), (x1, y1) = det.point, det.request.waypoints[-1]
+def _passed(boat: XY, det: _Detour, reached_m: float) -> bool:
+    """The boat is beyond the detour point along the detour's last leg; when the point
+    is the detour's own end (a goal beside the zone), within ``reached_m`` of it along
+    the last leg, where guidance counts that leg done."""
+    wps = det.request.waypoints
+    (x0, y0), (x1, y1) = det.point, wps[-1]
+    if math.dist(det.point, wps[-1]) < 1e-6:
+        (xa, ya), (x1, y1) = wps[-2], wps[-1]
+        dx, dy = x1 - xa, y1 - ya
+        length = math.hypot(dx, dy) or 1.0
+        return ((x1 - boat[0]) * dx + (y1 - boat[1]) * dy) / length < reached_m
     dx, dy = x1 - x0, y1 - y0
     return (boat[0] - x0) * dx + (boat[1] - y0) * dy > 0.0
 

@@ -19,6 +19,8 @@ from missionkit.guidance.path import LegProgress
 from missionkit.guidance.state import NavState
 from missionkit.perception.types import TrackedObject
 
+from .clearance import Zone, plan_distance_m
+
 NAN = math.nan
 DONE_STATUSES = frozenset({"rescued", "passed"})
 #: A track this close to where a ball was marked (and of a compatible colour) is that
@@ -51,6 +53,9 @@ class Plan:
             S2 of Task 3 sweep the same lawn-mower path).
         waypoints: The legs' points in the local frame, as handed to guidance.
         first_numbered: Index in ``waypoints`` of the plan's waypoint 1 (`arrived(1)`).
+        numbered: Indices in ``waypoints`` of the plan's waypoints 1, 2, ... when not
+            every point is numbered (an orbit flies points between the ones it counts);
+            None: the points from ``first_numbered`` on, each.
         progress: Active leg, waypoints reached, track errors: guidance's own record
             (:class:`~missionkit.guidance.path.LegProgress`), which only guidance
             advances; the control step hands it to the autopilot with the plan's
@@ -61,6 +66,7 @@ class Plan:
     waypoints: tuple[tuple[float, float], ...]
     first_numbered: int = 0
     progress: LegProgress = field(default_factory=LegProgress)
+    numbered: tuple[int, ...] | None = None
 
     @property
     def leg_index(self) -> int:
@@ -82,6 +88,8 @@ class Plan:
         self.progress.restart(first_reached=self.first_numbered == 0)
 
     def arrived(self, n: int) -> bool:
+        if self.numbered is not None:
+            return 1 <= n <= len(self.numbered) and self.numbered[n - 1] in self.reached
         return (self.first_numbered + n - 1) in self.reached
 
     def leg(self) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -162,9 +170,10 @@ class WorldModel:
         return live + [t for i, t in self.landmarks.items() if i not in self.tracks]
 
     def outside_zones(self, point: tuple[float, float], ignore: int | None = None,
-                      margin_m: float = 0.5) -> tuple[float, float]:
+                      margin_m: float = 0.3) -> tuple[float, float]:
         """``point``, pushed straight out of every keep-clear zone it lies in (to the
-        clearance plus ``margin_m``), ignoring the object ``ignore`` (a plan's own ball).
+        planner's zone, :func:`~missionkit.engine.clearance.plan_distance_m`, plus
+        ``margin_m``), ignoring the object ``ignore`` (a plan's own ball).
 
         Plans made around one ball (an orbit, a pass) use it so that none of their
         points lies in another ball's zone, where the keep-clear filter cannot bend a
@@ -179,7 +188,7 @@ class WorldModel:
             for colour, clearance in self.zones:
                 if obj.colour != colour:
                     continue
-                need = clearance + margin_m
+                need = plan_distance_m(clearance, obj.sigma_m) + margin_m
                 dx, dy = x - obj.x_m, y - obj.y_m
                 d = math.hypot(dx, dy)
                 if d < need:
@@ -187,6 +196,24 @@ class WorldModel:
                         dx, dy, d = 1.0, 0.0, 1.0
                     x, y = obj.x_m + dx * need / d, obj.y_m + dy * need / d
         return (x, y)
+
+    def keep_clear_zones(self, skip: int | None = None) -> list[Zone]:
+        """The planner's zone (:func:`~missionkit.engine.clearance.plan_distance_m`) of
+        every known object of a kept-clear colour, but ``skip``."""
+        out = []
+        for obj in self.obstacles():
+            clearance = self.clearance_of(obj.colour)
+            if clearance is not None and obj.id != skip:
+                out.append(Zone(frozenset((obj.id,)), (obj.x_m, obj.y_m),
+                                plan_distance_m(clearance, obj.sigma_m)))
+        return out
+
+    def clearance_of(self, colour: str | None) -> float | None:
+        """The mission's keep-clear clearance for objects of ``colour`` (None: none)."""
+        for zone_colour, clearance in self.zones:
+            if zone_colour == colour:
+                return clearance
+        return None
 
     def status_of(self, track: TrackedObject) -> str | None:
         """The track's mark, or the mark of the place it is at (the same ball, new id)."""
@@ -206,11 +233,11 @@ class WorldModel:
         return None
 
     def plan(self, key: object, waypoints: tuple[tuple[float, float], ...],
-             first_numbered: int = 0) -> Plan:
+             first_numbered: int = 0, numbered: tuple[int, ...] | None = None) -> Plan:
         """The plan with this key, created (or replaced if its points changed)."""
         plan = self.plans.get(key)
         if plan is None or plan.waypoints != waypoints:
-            plan = Plan(key, waypoints, first_numbered)
+            plan = Plan(key, waypoints, first_numbered, numbered=numbered)
             plan.restart()
             self.plans[key] = plan
         return plan

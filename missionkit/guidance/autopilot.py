@@ -145,9 +145,9 @@ class Autopilot:
         if config.los_law != self.config.los_law:
             raise ControlError("Autopilot.retune: the LOS law cannot change mid-run")
         self.config = config
-        self.law.lookahead_m = require_positive(
-            config.lookahead_m, "Autopilot.retune lookahead_m", ControlError
-        )
+        require_positive(config.lookahead_m, "Autopilot.retune lookahead_m", ControlError)
+        own = self._request.lookahead_m if isinstance(self._request, FollowLegs) else None
+        self.law.lookahead_m = own if own is not None else config.lookahead_m
         self.pid.gains = replace(self.pid.gains, kp=config.kp, ki=config.ki, kd=config.kd)
 
     def _reset_controllers(self) -> None:
@@ -169,6 +169,8 @@ class Autopilot:
         self._request = request
         self._progress = progress
         self.path = None
+        own = request.lookahead_m if isinstance(request, FollowLegs) else None
+        self.law.lookahead_m = own if own is not None else self.config.lookahead_m
         if isinstance(request, FollowLegs):
             c = self.config
             self.path = PathManager.from_request(
@@ -254,7 +256,8 @@ class Autopilot:
             return DiffCommand(left, right, self.config.priority)
         return CtrlCommand(speed, turn, self.config.priority)
 
-    def _pivot(self, target_rad: float, nav: NavState, hold_surge: bool = False) -> DiffCommand:
+    def _pivot(self, target_rad: float, nav: NavState, hold_surge: bool = False,
+               hold_at: tuple[float, float] | None = None) -> DiffCommand:
         c = self.config
         error = wrap_pi(target_rad - nav.heading_rad)
         # Near a half turn the shortest way flips sign with every bit of heading noise:
@@ -269,7 +272,16 @@ class Autopilot:
         surge = 0.0
         if hold_surge:
             limit = c.pivot_max_surge
-            surge = max(-limit, min(limit, -c.pivot_surge_gain_per_mps * nav.u_mps))
+            push = -c.pivot_surge_gain_per_mps * nav.u_mps
+            if hold_at is not None:
+                # Hold the point along the axis (the boat cannot push sideways): a PD on
+                # the along-axis error, on the speed over ground along the axis.
+                h = nav.heading_rad
+                along_err = (hold_at[0] - nav.x_m) * math.cos(h) + (
+                    hold_at[1] - nav.y_m) * math.sin(h)
+                along_v = nav.sog_mps * math.cos(nav.course_rad - h)
+                push = c.pivot_hold_gain_per_m * along_err - c.pivot_surge_gain_per_mps * along_v
+            surge = max(-limit, min(limit, push))
         return turn_in_place(self._pivot_dir * effort, c.priority, surge)
 
     def _measured_angle(self, nav: NavState) -> float:
@@ -351,7 +363,8 @@ class Autopilot:
         if not self._finished and abs(wrap_pi(target - nav.heading_rad)) < req.tolerance_rad:
             self._finished = True
             events = (GuidanceEvent(EventKind.TURN_DONE, nav.t_s),)
-        command = self._zero() if self._finished else self._pivot(target, nav, req.hold_surge)
+        command = self._zero() if self._finished else self._pivot(target, nav, req.hold_surge,
+                                                                  req.hold_at)
         return AutopilotOutput(command, "turn_in_place", target, 0.0, events=events)
 
     def _go_to(

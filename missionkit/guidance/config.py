@@ -43,6 +43,8 @@ class AutopilotConfig:
             with ``TurnInPlace.hold_surge``, against the creep ahead of propellers weaker
             astern (0 turns it off).
         pivot_max_surge: Largest common-mode command of that surge hold.
+        pivot_hold_gain_per_m: With ``TurnInPlace.hold_at``, common-mode command per metre
+            of error along the boat's axis to the point held.
         pivot_angle_rad: ApproachPoint / HoldPosition pivot first when the bearing error
             is above this (ArduPilot's WP_PIVOT_ANGLE, 60 deg).
         max_lateral_accel_mps2: a_max of the corner speed limit ``sqrt(a_max r)``.
@@ -77,6 +79,7 @@ class AutopilotConfig:
     pivot_gain_per_rad: float = 1.0
     pivot_surge_gain_per_mps: float = 1.0
     pivot_max_surge: float = 0.4
+    pivot_hold_gain_per_m: float = 0.4
     pivot_angle_rad: float = math.radians(60.0)
     max_lateral_accel_mps2: float = 0.5
     corner_slowdown_m: float = 10.0
@@ -116,6 +119,7 @@ class AutopilotConfig:
             "pivot_min_effort",
             "pivot_surge_gain_per_mps",
             "pivot_max_surge",
+            "pivot_hold_gain_per_m",
             "min_corner_speed_mps",
             "min_approach_speed_mps",
         ):

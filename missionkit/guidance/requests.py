@@ -42,6 +42,7 @@ class FollowLegs:
         slow_before_corners: Reduce speed before sharp corners (``v <= sqrt(a_max r)``).
         corner_overshoot_m: Overshoot accepted at a corner, used for the turn radius
             ``r = overshoot / (1 - cos theta)`` of the speed limit.
+        lookahead_m: LOS lookahead Delta for these legs; None: the autopilot's.
     """
 
     waypoints: tuple[tuple[float, float], ...]
@@ -53,6 +54,7 @@ class FollowLegs:
     heading_tolerance_rad: float = _TEN_DEG_RAD
     slow_before_corners: bool = False
     corner_overshoot_m: float = 1.0
+    lookahead_m: float | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -91,6 +93,8 @@ class FollowLegs:
         if tol >= math.pi:
             raise RequestError(f"FollowLegs.heading_tolerance_rad must be < pi, got {tol}")
         require_positive(self.corner_overshoot_m, "FollowLegs.corner_overshoot_m", RequestError)
+        if self.lookahead_m is not None:
+            require_positive(self.lookahead_m, "FollowLegs.lookahead_m", RequestError)
 
     @property
     def switch_distance_m(self) -> float:
@@ -125,14 +129,27 @@ class TurnInPlace:
         hold_surge: Hold the surge speed near zero while turning (a pivot beside an
             object, where creeping ahead would touch it). Corner pivots leave it off:
             the little way they keep helps the boat onto the next leg.
+        hold_at: With ``hold_surge``, a point ``(x_m, y_m)`` to hold along the boat's
+            axis while it turns (where the pivot began): a current or wind that carries
+            the boat ahead or astern is worked against, not only its own creep. None
+            holds the surge speed only.
     """
 
     heading_rad: float
     tolerance_rad: float = _TEN_DEG_RAD
     hold_surge: bool = False
+    hold_at: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         require_finite(self.heading_rad, "TurnInPlace.heading_rad", RequestError)
+        if self.hold_at is not None:
+            try:
+                x, y = (float(v) for v in self.hold_at)
+            except (TypeError, ValueError):
+                raise RequestError("TurnInPlace.hold_at must be an (x_m, y_m) pair") from None
+            require_finite(x, "TurnInPlace.hold_at x_m", RequestError)
+            require_finite(y, "TurnInPlace.hold_at y_m", RequestError)
+            object.__setattr__(self, "hold_at", (x, y))
         tol = require_positive(self.tolerance_rad, "TurnInPlace.tolerance_rad", RequestError)
         if tol >= math.pi:
             raise RequestError(f"TurnInPlace.tolerance_rad must be < pi, got {tol}")

@@ -87,12 +87,12 @@ def test_a_second_detour_on_the_same_plan_resumes_on_the_right_leg() -> None:
     plan = w.plan("p", path.waypoints)
     w.active_plan = plan
     assert kc.apply(path, w) is not path  # detour around the first ball
-    w.update_nav(NavState(t_s=1.0, x_m=36.0, y_m=-4.5, heading_rad=0.0, sog_mps=1.0))
+    w.update_nav(NavState(t_s=1.0, x_m=40.0, y_m=-4.8, heading_rad=0.0, sog_mps=1.0))
     assert kc.apply(path, w) is path  # released: the plan's own request again
     plan.progress.leg_index = 2  # guidance went on to the third leg (westbound)
     w.update_nav(NavState(t_s=2.0, x_m=55.0, y_m=10.0, heading_rad=math.pi, sog_mps=1.0))
     detour = kc.apply(path, w)  # the second ball is on leg 2
     assert isinstance(detour, FollowLegs) and detour.waypoints[-1] == (0.0, 10.0)
-    w.update_nav(NavState(t_s=3.0, x_m=24.0, y_m=14.5, heading_rad=math.pi, sog_mps=1.0))
+    w.update_nav(NavState(t_s=3.0, x_m=20.0, y_m=15.8, heading_rad=math.pi, sog_mps=1.0))
     assert kc.apply(path, w) is path
     assert plan.leg_index == 2  # nothing restarts the plan at its first lane

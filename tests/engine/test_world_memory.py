@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
+from missionkit.engine.clearance import plan_distance_m
 from missionkit.engine.keepclear import KeepClear, KeepClearRule
 from missionkit.engine.world import MARK_RADIUS_M, SEEN_HOLD_S, TrackedObject, WorldModel
-from missionkit.guidance.requests import ApproachPoint, FollowLegs, TurnInPlace
+from missionkit.guidance.requests import ApproachPoint, FollowLegs
 from missionkit.guidance.state import NavState
 
 
@@ -86,31 +89,18 @@ def test_inside_a_zone_heading_in_gets_a_way_out_and_heading_out_is_left_alone()
     towards = FollowLegs(waypoints=((0.0, 0.0), (40.0, 0.5)), speed_mps=1.5)
     out = kc.apply(towards, w)
     assert out is not towards
-    # The goal lies behind: the way there leaves the zone, but the bow points at the
-    # ball: turn on the spot to face the goal first, then go.
+    # The goal lies behind: the way there leaves the zone, nothing to bend (the command
+    # guard keeps the turn from carrying the boat onto the ball).
     away = FollowLegs(waypoints=((0.0, 0.0), (-40.0, 0.0)), speed_mps=1.5)
-    turn = KeepClear([KeepClearRule("black", 3.0)]).apply(away, w)
-    assert isinstance(turn, TurnInPlace) and abs(turn.heading_rad) == math.pi
-    w.update_nav(NavState(t_s=0.0, x_m=0.0, y_m=0.0, heading_rad=math.pi, sog_mps=0.2))
     assert KeepClear([KeepClearRule("black", 3.0)]).apply(away, w) is away
-
-
-def test_turning_toward_the_goal_through_a_zone_pivots_instead() -> None:
-    # After an orbit: the goal is clear to the west but the bow points north at a
-    # ball 4 m ahead; a turn under way would sweep through its zone.
-    w = world(TrackedObject(3, "yellow", 4.0, 0.0))
-    kc = KeepClear([KeepClearRule("yellow", 2.0)])
-    goal = FollowLegs(waypoints=((0.0, 0.0), (0.0, -30.0)), speed_mps=1.5)
-    turn = kc.apply(goal, w)
-    assert isinstance(turn, TurnInPlace) and turn.heading_rad == -math.pi / 2
-    assert kc.pivots == 1
 
 
 def test_plan_points_are_pushed_out_of_other_balls_zones() -> None:
     w = world(TrackedObject(3, "black", 10.0, 0.0), TrackedObject(4, "yellow", 14.0, 0.0))
     w.zones = (("black", 3.0),)
     p = w.outside_zones((11.0, 0.0), ignore=4)
-    assert math.dist(p, (10.0, 0.0)) == 3.5 and p[0] > 10.0
+    assert math.dist(p, (10.0, 0.0)) == pytest.approx(plan_distance_m(3.0, 0.5) + 0.3)
+    assert p[0] > 10.0
     assert w.outside_zones((20.0, 0.0)) == (20.0, 0.0)
     assert w.outside_zones((11.0, 0.0), ignore=3) == (11.0, 0.0)  # its own ball
 
@@ -124,13 +114,13 @@ def test_a_ball_seen_on_the_way_round_replans_the_detour() -> None:
     # A second black ball turns up right on the detour's way round the first.
     after = first.waypoints[-2]
     w.update_tracks([TrackedObject(3, "black", 40.0, 0.0),
-                     TrackedObject(4, "black", after[0] - 3.0, after[1])])
+                     TrackedObject(4, "black", after[0] - 5.0, after[1])])
     assert kc.apply(line, w) is first  # not within kc.replan_s of the last plan
     w.t_s += kc.replan_s
     second = kc.apply(line, w)
     assert second is not first and isinstance(second, FollowLegs)
     for p in second.waypoints[1:-1]:
-        assert math.dist(p, (after[0] - 3.0, after[1])) >= 3.0
+        assert math.dist(p, (after[0] - 5.0, after[1])) >= 3.0
 
 
 def test_a_ball_renumbered_during_the_action_is_marked_where_the_action_saw_it() -> None:
@@ -167,5 +157,6 @@ def test_the_way_out_of_a_zone_ends_once_out() -> None:
     exit_point = legs[1]
     assert math.dist(exit_point, (2.0, 0.5)) >= 3.0 and legs[-1] == (40.0, 1.0)
     # Out of the zone (not yet at the exit point): the plan goes on.
-    w.update_nav(NavState(t_s=0.0, x_m=2.0, y_m=-3.2, heading_rad=0.0, sog_mps=1.0))
+    out_of_zone = 0.5 - plan_distance_m(3.0, 0.5) - 0.2  # the planner's zone, not only 3 m
+    w.update_nav(NavState(t_s=0.0, x_m=2.0, y_m=out_of_zone, heading_rad=0.0, sog_mps=1.0))
     assert kc.apply(goal, w) is goal and not kc.detouring

@@ -1,0 +1,111 @@
+"""The command guard on its own: it limits, brakes, escapes and says so."""
+
+from __future__ import annotations
+
+import math
+
+from missionkit.control.guard import CommandGuard, GuardLimits
+from missionkit.engine.clearance import keep_distance_m
+from missionkit.engine.keepclear import KeepClearRule
+from missionkit.engine.world import TrackedObject, WorldModel
+from missionkit.guidance.mixing import CtrlCommand, DiffCommand
+from missionkit.guidance.state import NavState
+
+BALL = TrackedObject(7, "black", 0.0, 0.0, sigma_m=0.1)
+RULES = [KeepClearRule("black", 3.0)]
+
+
+def world(*tracks: TrackedObject) -> WorldModel:
+    w = WorldModel()
+    w.update_tracks(tracks or (BALL,))
+    return w
+
+
+def nav(x: float, y: float, heading_deg: float, sog: float = 0.0,
+        course_deg: float | None = None) -> NavState:
+    course = math.radians(heading_deg if course_deg is None else course_deg)
+    return NavState(0.0, x, y, math.radians(heading_deg), course_rad=course, sog_mps=sog)
+
+
+def test_far_away_or_passing_by_the_command_is_untouched() -> None:
+    guard = CommandGuard(RULES)
+    ahead = CtrlCommand(0.8, 0.1)
+    assert guard.filter(ahead, nav(-30.0, 0.0, 0.0, 1.5), world(), 0.0) is ahead
+    # abeam at 5 m, moving past it: not closing
+    assert guard.filter(ahead, nav(0.0, -5.0, 0.0, 1.5), world(), 0.0) is ahead
+    assert guard.mode == "pass" and guard.events == []
+
+
+def test_heading_at_it_the_thrust_is_limited_then_braking() -> None:
+    guard = CommandGuard(RULES, GuardLimits(brake_mps2=0.5, response_s=0.5))
+    keep = keep_distance_m(3.0, 0.1)
+    # 2 m outside the kept distance, bow on, closing at 1.5 m/s: more than it can stop from
+    out = guard.filter(CtrlCommand(0.8, 0.2), nav(-(keep + 2.0), 0.0, 0.0, 1.5), world(), 1.0)
+    assert isinstance(out, CtrlCommand) and out.speed < 0.0  # astern: braking
+    assert out.turn == 0.2  # the plan's steering is kept
+    assert guard.mode == "limit" and "black ball 7" in guard.text
+    # slow and far enough: ahead is allowed, but less than asked
+    out = guard.filter(CtrlCommand(1.0, 0.0), nav(-(keep + 3.0), 0.0, 0.0, 0.2), world(), 2.0)
+    assert isinstance(out, CtrlCommand) and 0.0 < out.speed < 1.0
+
+
+def test_backing_into_it_astern_is_limited() -> None:
+    guard = CommandGuard(RULES)
+    keep = keep_distance_m(3.0, 0.1)
+    # stern toward the ball (heading away), going astern toward it
+    out = guard.filter(CtrlCommand(-0.8, 0.0), nav(-(keep + 1.0), 0.0, 180.0, 1.0, 0.0),
+                       world(), 0.0)
+    assert isinstance(out, CtrlCommand) and out.speed > -0.8
+
+
+def test_inside_the_kept_distance_it_backs_away_the_short_way() -> None:
+    guard = CommandGuard(RULES)
+    # bow at the ball, 3.2 m off (inside 3 m + margins): astern, not a turn round
+    out = guard.filter(CtrlCommand(0.5, 0.0), nav(-3.2, 0.0, 0.0, 0.3), world(), 0.0)
+    assert isinstance(out, CtrlCommand) and out.speed < 0.0 and abs(out.turn) < 0.1
+    assert guard.mode == "escape" and "backing away" in guard.text
+    # stern at the ball: ahead
+    guard = CommandGuard(RULES)
+    out = guard.filter(CtrlCommand(-0.5, 0.0), nav(-3.2, 0.0, 180.0, 0.3), world(), 0.0)
+    assert isinstance(out, CtrlCommand) and out.speed > 0.0
+
+
+def test_a_pivot_drifting_beam_on_into_it_escapes_with_diff_commands() -> None:
+    guard = CommandGuard(RULES)
+    keep = keep_distance_m(3.0, 0.1)
+    pivot = DiffCommand(0.6, -0.6)
+    # beam-on (heading north, ball to the east), drifting east onto it at 0.6 m/s
+    out = guard.filter(pivot, nav(0.0, -(keep + 0.3), 0.0, 0.6, 90.0), world(), 0.0)
+    assert isinstance(out, DiffCommand) and out != pivot
+    assert guard.mode == "escape"
+
+
+def test_pushed_in_for_long_it_says_it_cannot_keep_clear_once() -> None:
+    guard = CommandGuard(RULES, GuardLimits(breach_after_s=2.0))
+    inside = nav(-2.5, 0.0, 180.0, 0.4, 0.0)  # inside the clearance itself, pushed in
+    for k in range(40):
+        guard.filter(CtrlCommand(0.0, 0.0), inside, world(), 0.1 * k)
+    kinds = [e.mode for e in guard.events]
+    assert kinds == ["escape", "breach"]
+    assert "cannot keep clear of black ball 7" in guard.events[-1].text
+    assert guard.events[-1].t_s >= 2.0
+
+
+def test_letting_go_is_said_after_a_second_of_passing() -> None:
+    guard = CommandGuard(RULES)
+    guard.filter(CtrlCommand(0.5, 0.0), nav(-3.2, 0.0, 0.0, 0.3), world(), 0.0)
+    free = nav(-30.0, 0.0, 180.0, 1.0)
+    for k in range(1, 15):
+        guard.filter(CtrlCommand(0.5, 0.0), free, world(), 0.1 * k)
+    assert [e.mode for e in guard.events] == ["escape", "pass"]
+    assert guard.events[-1].t_s >= 1.0
+
+
+def test_colours_without_a_rule_are_ignored_and_a_tracks_sigma_widens_the_zone() -> None:
+    guard = CommandGuard(RULES)
+    red = TrackedObject(1, "red", 0.0, 0.0)
+    cmd = CtrlCommand(0.5, 0.0)
+    assert guard.filter(cmd, nav(-2.0, 0.0, 0.0, 0.5), world(red), 0.0) is cmd
+    vague = TrackedObject(2, "black", 0.0, 0.0, sigma_m=2.0)  # capped at 1 m
+    guard.filter(cmd, nav(-4.0, 0.0, 0.0, 0.1), world(vague), 0.0)
+    assert guard.mode == "escape"  # 4 m < 3 + 0.3 + 1
