@@ -29,6 +29,8 @@ MARK_RADIUS_M = 3.0
 #: ... or within twice its own sigma, up to this (a camera-only track seen from 40 m
 #: sits metres off along the line of sight, and says so in its sigma).
 MARK_RADIUS_MAX_M = 6.0
+#: The world model's trail keeps a point each time the boat moved this far (L1).
+TRAIL_STEP_M = 0.5
 #: `seen(c)` counts a track predicted through a dropout only this long after its last
 #: real detection (so a target declared lost is not "seen" again until it is detected).
 SEEN_HOLD_S = 2.0
@@ -38,6 +40,7 @@ __all__ = [
     "MARK_RADIUS_M",
     "MARK_RADIUS_MAX_M",
     "SEEN_HOLD_S",
+    "TRAIL_STEP_M",
     "Plan",
     "TrackedObject",
     "WorldModel",
@@ -137,11 +140,17 @@ class WorldModel:
         self.state_entered_t_s = 0.0
         self.mission_started_t_s: float | None = None
         self.action_status = "running"
+        #: Where the boat has been: a point each :data:`TRAIL_STEP_M` moved (what a
+        #: sweep has covered, whichever state the boat was in).
+        self.trail: list[tuple[float, float]] = []
 
     # -- updates from outside ----------------------------------------------------------
 
     def update_nav(self, nav: NavState) -> None:
         self.nav = nav
+        trail = self.trail
+        if not trail or abs(nav.x_m - trail[-1][0]) + abs(nav.y_m - trail[-1][1]) >= TRAIL_STEP_M:
+            trail.append((nav.x_m, nav.y_m))
 
     def update_tracks(self, tracks: Iterable[TrackedObject]) -> None:
         """Replace the tracked objects with the tracker's current list."""

@@ -57,6 +57,7 @@ class LegProgress:
             positive to starboard; NaN when unknown (guidance is not on these legs).
         to_go_m: Distance still to go along the active leg (the paper's x_e) at that
             update; NaN when unknown.
+        updates: Path manager updates so far (0: guidance has not followed the legs).
     """
 
     leg_index: int = 0
@@ -64,6 +65,7 @@ class LegProgress:
     reached: set[int] = field(default_factory=set)
     cross_m: float = _NAN
     to_go_m: float = _NAN
+    updates: int = 0
 
     @property
     def done(self) -> bool:
@@ -75,6 +77,14 @@ class LegProgress:
         self.leg_index = 0
         self.phase = "track"
         self.reached = {0} if first_reached else set()
+        self.updates = 0
+        self.forget_errors()
+
+    def resume_at(self, leg_index: int) -> None:
+        """Take the legs up again at ``leg_index`` (a sweep going back to a part it has
+        not covered): the plan's owner decides, guidance advances from there."""
+        self.leg_index = leg_index
+        self.phase = "track"
         self.forget_errors()
 
     def forget_errors(self) -> None:
@@ -315,6 +325,7 @@ class PathManager:
         st = self._update(x_m, y_m, heading_rad)
         progress = self.progress
         progress.cross_m, progress.to_go_m = st.cross_m, st.to_go_m
+        progress.updates += 1
         if st.waypoint_reached is not None:
             progress.reached.add(st.waypoint_reached)
         return st
