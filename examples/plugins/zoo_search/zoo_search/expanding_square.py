@@ -35,6 +35,9 @@ class ExpandingSquareParams(Params):
     centre: Point = Field(description="the datum: where the search starts")
     legs: int = Field(8, ge=2, le=40, description="number of legs after the datum")
     spacing: Length = Field(8.0, gt=0, description="track spacing: the first leg's length")
+    footprint: Length | None = Field(
+        None, gt=0, description="sea width the sensors cover on one leg; default: the spacing"
+    )
     first_course: Angle = Field(0.0, description="course of the first leg, clockwise from north")
     speed: Speed | None = Field(None, gt=0, description="cruise speed; default: the mission's")
     victory_radius: Length | None = Field(
@@ -60,6 +63,17 @@ def points(params: ExpandingSquareParams) -> list[tuple[float, float]]:
 
 def check(params: ExpandingSquareParams, ctx: CheckContext) -> Iterable[Finding]:
     findings: list[Finding] = []
+    if params.footprint is not None and params.footprint < params.spacing:
+        findings.append(
+            Finding(
+                ("footprint",),
+                "geometry",
+                f"footprint {params.footprint:g} m is below the spacing {params.spacing:g} m: "
+                "the search leaves strips of sea unseen between its legs",
+                hint="a spacing of at most the footprint",
+                severity="warning",
+            )
+        )
     if params.spacing < MIN_SPACING_M:
         findings.append(
             Finding(
@@ -86,19 +100,25 @@ def check(params: ExpandingSquareParams, ctx: CheckContext) -> Iterable[Finding]
 
 
 def declares(params: ExpandingSquareParams) -> list[SweepsArea]:
-    # The square is not centred on the datum (it grows right of the first course), so
-    # declare the bounding box of the turning points, grown by half a spacing.
-    pts = points(params)
-    half = params.spacing / 2.0
+    # The square the pattern has closed: the last leg already starts the next ring, so the
+    # area is the bounding box of every turning point but the last, grown by half the
+    # footprint (the sea the sensors cover either side of the track).
+    pts = points(params)[:-1]
+    footprint = params.footprint if params.footprint is not None else params.spacing
+    half = footprint / 2.0
     lo_x, hi_x = min(p[0] for p in pts) - half, max(p[0] for p in pts) + half
     lo_y, hi_y = min(p[1] for p in pts) - half, max(p[1] for p in pts) + half
-    area = [
+    area = (
         Point(x=lo_x, y=lo_y),
         Point(x=hi_x, y=lo_y),
         Point(x=hi_x, y=hi_y),
         Point(x=lo_x, y=hi_y),
+    )
+    return [
+        SweepsArea(
+            area=area, start=params.centre, lane_spacing_m=params.spacing, footprint_m=footprint
+        )
     ]
-    return [SweepsArea(area=tuple(area), start=params.centre, lane_spacing_m=params.spacing)]
 
 
 ACTION = ActionSpec(
