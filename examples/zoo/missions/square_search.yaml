@@ -1,7 +1,8 @@
 # Expanding-square search (third-party plugin `expanding_square`) - find and circle red.
 # What it does: an IAMSAR expanding-square search round the datum (40, 0): legs of 10,
-# 10, 20, 20, 30, 30, 40 and 40 m, first north, each turning 90 deg to starboard (the
-# plugin in examples/plugins/zoo_search, installed with
+# 10, 20, 20, 30, 30, 40 and 40 m, first north, each turning 90 deg to starboard, the
+# sensors covering 16 m of sea on each leg as in Task 3 (the plugin in
+# examples/plugins/zoo_search, installed with
 # `pip install --no-deps -e examples/plugins/zoo_search`). Every red ball seen is
 # approached and circled on 6 points at 5 m, then the search goes on from the leg it
 # left; black balls (3 m) and red balls (2 m) are kept clear of. World:
@@ -10,7 +11,8 @@
 # What it promises: every red ball circled (a full turn within 10 m); no hull contact
 # with any ball and no near miss of a black one (hull within 1 m of it: the keep-clear
 # circle is 3 m round the ball's centre, the hull reaches 1.25 m ahead of the boat's
-# centre); completed within 15 min; inside the geofence.
+# centre); 97 % of the declared square swept (within 8 m of the track); completed within
+# 15 min; inside the geofence.
 # Run: missionkit sim examples/zoo/missions/square_search.yaml --world examples/zoo/worlds/zoo_search_red.yaml
 version: 1
 mission: zoo_square_search
@@ -54,7 +56,12 @@ states:
       sweep:
         description: Fly the expanding square from the leg left.
         action:
-          expanding_square: {centre: $datum, legs: 8, spacing: 10 m, first_course: 0 deg}
+          expanding_square:
+            centre: $datum
+            legs: 8
+            spacing: 10 m
+            footprint: 16 m
+            first_course: 0 deg
       to_ball:
         description: Approach the red ball seen.
         action: {approach: {colour: $target}}

@@ -9,7 +9,8 @@
 # What it promises: every red ball circled (a full turn within 10 m); no hull contact
 # with any ball and no near miss of a black one (hull within 1 m of it: the keep-clear
 # circle is 3 m round the ball's centre, the hull reaches 1.25 m ahead of the boat's
-# centre); completed within 15 min; inside the geofence.
+# centre); 97 % of the corridor swept (within half the along-track turn spacing, 11.25
+# m, of the track); completed within 15 min; inside the geofence.
 # Run: missionkit sim examples/zoo/missions/zigzag_sweep.yaml --world examples/zoo/worlds/zoo_search_red.yaml
 version: 1
 mission: zoo_zigzag_sweep
