@@ -19,7 +19,7 @@ test``), which send the ground-station events a simulated run never gets.
 
 Usage:
     .venv/bin/python benchmarks/bench_zoo.py [--quick] [--trials N] [--only NAME[,NAME]]
-        [--jobs J] [--out runs/zoo]
+        [--jobs J] [--out runs/zoo] [--wide]
 """
 
 from __future__ import annotations
@@ -177,32 +177,56 @@ def cell(name: str, values: list[str] | None) -> str:
     return f"{lo:.3g}/{med:.3g}/{hi:.3g}"
 
 
-def table(rows: list[Row]) -> str:
+def _render(head: list[str], body: list[list[str]]) -> str:
+    widths = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
+    lines = [head, *body]
+    return "\n".join(
+        "  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in lines
+    )
+
+
+def _counts(r: Row) -> list[str]:
+    if r.error and not r.trials:
+        return [r.entry.name, r.entry.task, "-", "-", "-"]
+    return [
+        r.entry.name,
+        r.entry.task,
+        str(r.trials),
+        f"{r.completed}/{r.trials}",
+        f"{r.passed}/{r.trials}",
+    ]
+
+
+def table(rows: list[Row], wide: bool = False) -> str:
+    """One row per mission; the guarantee figures one column each (`wide`) or grouped."""
+    head = ["mission", "scorer", "trials", "completed", "passed"]
     found = sorted({c for r in rows for c in r.columns if c != NEAREST})
-    guarantee = [*found, *(f"{p}*" for p in PREFIXES if not any(c.startswith(p) for c in found))]
-    head = ["mission", "scorer", "trials", "completed", "passed", *guarantee, "nearest_ball_m"]
+    if wide:
+        guarantee = [
+            *found,
+            *(f"{p}*" for p in PREFIXES if not any(c.startswith(p) for c in found)),
+        ]
+        body = [
+            [
+                *_counts(r),
+                *[cell(c, r.columns.get(c)) for c in guarantee],
+                cell(NEAREST, r.columns.get(NEAREST)),
+            ]
+            for r in rows
+        ]
+        return _render([*head, *guarantee, NEAREST], body)
     body = []
     for r in rows:
-        if r.error and not r.trials:
-            body.append([r.entry.name, r.entry.task, "-", "-", "-", *["-"] * len(guarantee), "-"])
-            continue
-        cells = [cell(c, r.columns.get(c)) for c in guarantee]
-        nearest = cell(NEAREST, r.columns.get(NEAREST))
-        body.append(
-            [
-                r.entry.name,
-                r.entry.task,
-                str(r.trials),
-                f"{r.completed}/{r.trials}",
-                f"{r.passed}/{r.trials}",
-                *cells,
-                nearest,
+        groups = []
+        for prefix in PREFIXES:
+            items = [
+                f"{c.removeprefix(prefix) or c}={cell(c, r.columns[c])}"
+                for c in found
+                if c.startswith(prefix) and c in r.columns
             ]
-        )
-    widths = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
-    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)).rstrip()]
-    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)).rstrip() for b in body]
-    return "\n".join(lines)
+            groups.append(" ".join(items) or "-")
+        body.append([*_counts(r), *groups, cell(NEAREST, r.columns.get(NEAREST))])
+    return _render([*head, *(f"{p}*" for p in PREFIXES), NEAREST], body)
 
 
 def run_scenarios() -> str:
@@ -219,6 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", action="append", default=[], help="NAME[,NAME]: these only")
     ap.add_argument("--jobs", type=int, default=None, help="campaign workers (default: cores)")
     ap.add_argument("--out", type=Path, default=Path("runs/zoo"), help="campaign folders")
+    ap.add_argument("--wide", action="store_true", help="one column per guarantee figure")
     args = ap.parse_args(argv)
     trials = 3 if args.quick else args.trials
     wanted = {n for item in args.only for n in item.split(",") if n}
@@ -244,10 +269,11 @@ def main(argv: list[str] | None = None) -> int:
         f"mission zoo: {trials} trials per mission, campaigns in {args.out}/<mission>/ "
         f"({time.perf_counter() - t0:.0f} s wall)"
     )
-    print("guarantee columns: min/median/max over the trials; yes/no columns: trials true;")
+    print("guarantee figures (name=value, the column's prefix left out): min/median/max over")
+    print("the trials, or one value when all agree; yes/no figures: trials where it holds;")
     print("nearest_ball_m: smallest hull-to-ball clearance over the trials (min_*clearance_m)")
     print()
-    print(table(rows))
+    print(table(rows, wide=args.wide))
     if not wanted or "operator_events" in wanted:
         print()
         print("operator scenarios (missionkit test examples/zoo/scenarios):")
