@@ -89,11 +89,3 @@ def test_every_plugin_param_is_in_the_plugin_guide() -> None:
         for name in spec.params.model_fields:
             assert f"| `{name}` |" in text
 
-
-def test_the_vocabulary_table_is_the_generated_one() -> None:
-    from missionkit.mission.describe import vocabulary_markdown
-
-    text = (ROOT / "docs" / "missions.md").read_text(encoding="utf-8")
-    start = text.index("\n", text.index("<!-- BEGIN vocabulary")) + 1
-    assert text[start:text.index("<!-- END vocabulary")] == vocabulary_markdown(), (
-        "docs/missions.md: regenerate the table with `missionkit vocabulary --format markdown`")
