@@ -97,7 +97,7 @@ def ensure_plugin() -> None:
     if plugin_installed():
         return
     print(f"installing {PLUGIN_DIST} from {PLUGIN_DIR} ...", flush=True)
-    cmd = [sys.executable, "-m", "pip", "install", "--no-deps", "-e", str(PLUGIN_DIR)]
+    cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "-e", str(PLUGIN_DIR)]
     subprocess.run(cmd, cwd=ROOT, check=True)
     importlib.invalidate_caches()
     if not plugin_installed():
