@@ -2,14 +2,17 @@
 
 Keeps the boat within `radius` of `position` (default: where the boat was when
 the state was entered): idles inside half the radius, steers back once outside
-it, and turns to `heading` if one is given. Never finishes by itself.
+it, and turns to `heading` if one is given. Never finishes by itself. Declares
+`HoldsStation` (the point, or None for the entry point, and the radius), so the
+scorers check the station was kept.
 """
 
 from __future__ import annotations
 
 from pydantic import Field
 
-from missionkit.engine.plugin import ActionSpec, Angle, Length, Params, Point
+from missionkit.engine.plugin import ActionSpec, Angle, Declaration, Length, Params, Point
+from missionkit.mission.declarations import HoldsStation
 
 
 class HoldParams(Params):
@@ -22,10 +25,16 @@ class HoldParams(Params):
     heading: Angle | None = Field(None, description="heading to hold inside the circle")
 
 
+def _declares(params: HoldParams) -> tuple[Declaration, ...]:
+    return (HoldsStation(params.position, radius_m=params.radius),)
+
+
 ACTION = ActionSpec(
     name="hold",
     behaviour="missionkit_plugins.bt_legs:Hold",
     params=HoldParams,
     summary="Station keeping: stay within a radius of a point (default: the entry point).",
     needs=("nav",),
+    declares=_declares,
+    declaration_kinds=(HoldsStation,),
 )

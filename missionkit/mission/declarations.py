@@ -32,6 +32,7 @@ __all__ = [
     "CirclesTargets",
     "Declaration",
     "FollowsCourse",
+    "HoldsStation",
     "PassSide",
     "PassesGate",
     "PassesObject",
@@ -169,11 +170,15 @@ class CirclesTargets(Declaration):
         colour: Colour of the balls it circles.
         radius_m: Radius of the circle round a ball's centre.
         points: Waypoints on the circle; None when it does not circle on waypoints.
+        victory_radius_m: How far off the circle a waypoint still counts as reached (the
+            scorer accepts a circle within this of ``radius_m``); None: the mission's
+            ``guidance.victory_radius``.
     """
 
     colour: str
     radius_m: float
     points: int | None = None
+    victory_radius_m: float | None = None
 
     def __post_init__(self) -> None:
         _set(self, "colour", _colour(self.colour, "CirclesTargets.colour"))
@@ -182,6 +187,9 @@ class CirclesTargets(Declaration):
             isinstance(self.points, bool) or not isinstance(self.points, int) or self.points < 3
         ):
             raise ValueError(f"CirclesTargets.points must be an int >= 3, got {self.points!r}")
+        if self.victory_radius_m is not None:
+            _set(self, "victory_radius_m",
+                 _positive(self.victory_radius_m, "CirclesTargets.victory_radius_m"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -222,6 +230,24 @@ class PassesObject(Declaration):
 
 
 @dataclass(frozen=True, slots=True)
+class HoldsStation(Declaration):
+    """Keeps station within a radius of a point, as the `hold` action does.
+
+    Attributes:
+        position: The point held; None: where the boat is when the state is entered.
+        radius_m: How far from the point the boat may be once it is there.
+    """
+
+    position: Point | None
+    radius_m: float
+
+    def __post_init__(self) -> None:
+        if self.position is not None:
+            _set(self, "position", _point(self.position, "HoldsStation.position"))
+        _set(self, "radius_m", _positive(self.radius_m, "HoldsStation.radius_m"))
+
+
+@dataclass(frozen=True, slots=True)
 class TakesUploadedWaypoints(Declaration):
     """Takes a waypoint list uploaded from the ground station in place of its own.
 
@@ -246,5 +272,6 @@ DECLARATION_KINDS: tuple[type[Declaration], ...] = (
     PassesObject,
     ApproachesTargets,
     CirclesTargets,
+    HoldsStation,
     TakesUploadedWaypoints,
 )

@@ -19,6 +19,7 @@ from missionkit.mission.declarations import (
     CirclesTargets,
     Declaration,
     FollowsCourse,
+    HoldsStation,
     PassesGate,
     PassesObject,
     SweepsArea,
@@ -64,6 +65,9 @@ def test_points_may_be_given_as_pairs_and_are_kept_as_a_tuple_of_points() -> Non
         (lambda: ApproachesTargets("Yellow"), ValueError, "not a colour"),
         (lambda: PassesObject("yellow", "port"), ValueError, "left, right, around"),
         (lambda: TakesUploadedWaypoints("way points"), ValueError, "must name a param"),
+        (lambda: CirclesTargets("red", 4, victory_radius_m=0), ValueError, "victory_radius_m"),
+        (lambda: HoldsStation((1, 2), 0), ValueError, "HoldsStation.radius_m"),
+        (lambda: HoldsStation("here", 3), TypeError, "HoldsStation.position"),
     ],
 )
 def test_kinds_refuse_bad_values(build: Any, error: type[Exception], words: str) -> None:
@@ -73,9 +77,10 @@ def test_kinds_refuse_bad_values(build: Any, error: type[Exception], words: str)
 
 def test_the_kinds_missionkit_reads() -> None:
     assert set(DECLARATION_KINDS) == {SweepsArea, FollowsCourse, PassesGate, PassesObject,
-                                      ApproachesTargets, CirclesTargets,
+                                      ApproachesTargets, CirclesTargets, HoldsStation,
                                       TakesUploadedWaypoints}
     assert all(issubclass(k, Declaration) for k in DECLARATION_KINDS)
+
 
 
 # --- the spec ------------------------------------------------------------------------
@@ -155,6 +160,19 @@ def test_the_mission_holds_every_declaration_in_file_order() -> None:
     assert isinstance(leaf, PluginAction) and leaf.declarations == ()
     assert pickle.loads(pickle.dumps(mission)).declared(SweepsArea) == \
         mission.declared(SweepsArea)
+
+
+def test_hold_declares_its_station() -> None:
+    hold = HoldsStation((3, 4), 2)  # type: ignore[arg-type]
+    assert hold.position == Point(x=3.0, y=4.0) and hold.radius_m == 2.0
+    assert HoldsStation(None, 3.0).position is None
+    text = MISSION.replace("action: stop\n    on_exit",
+                           "action: {hold: {radius: 4 m}}\n    on_exit")
+    spec = ActionSpec("square", SweepParams, "a square sweep", declares=_square,
+                      declaration_kinds=(SweepsArea,))
+    result = validate_text(text, _registry(spec), "hold.yaml")
+    assert result.mission is not None, result.diagnostics
+    assert result.mission.declared(HoldsStation) == [("idle", HoldsStation(None, 4.0))]
 
 
 def _where(text: str, needle: str, occurrence: int = 1) -> tuple[int, int]:
