@@ -8,21 +8,30 @@
 
 JSON channels come back decoded (dicts), protobuf channels as raw bytes unless
 ``decode_protobuf=True`` (then as protobuf message objects, through
-``mcap-protobuf-support``), except ``/nav`` and ``/truth`` whose flat layout this
-module decodes itself. A missing, empty, truncated or non-MCAP file raises
+``mcap-protobuf-support``), except the ``missionkit.*`` ones, which this module decodes
+itself into dicts: ``/nav`` and ``/truth`` field by field, and ``/tracks``,
+``/command`` and ``/state`` into the dicts a format-1 log's JSON gave (format 2 writes
+them as protobuf: :mod:`missionkit.logs.schemas`), so code reading them sees no
+difference. A missing, empty, truncated or non-MCAP file raises
 :class:`McapReadError` with the file and what is wrong, never a traceback.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from missionkit.guidance.state import NavState
-from missionkit.logs.schemas import PROTO_RECORDS
+from missionkit.logs.schemas import (
+    COMMAND_MESSAGE,
+    PROTO_RECORDS,
+    STATE_MESSAGE,
+    TRACKS_MESSAGE,
+)
+from missionkit.logs.wire import Message, WireError
 from missionkit.perception.types import TrackedObject
 
 __all__ = ["LoggedMessage", "McapReadError", "RecordedTick", "RunLogFile", "read_run"]
@@ -149,6 +158,52 @@ def _flat(name: str, data: bytes, where: str) -> dict[str, Any]:
                             f"layout this missionkit writes") from None
 
 
+def _finite(v: float) -> float | None:
+    return v if v - v == 0.0 else None
+
+
+def _tracks_dict(m: dict[str, Any]) -> dict[str, Any]:
+    for t in m["tracks"]:
+        t["colour"] = t["colour"] or None
+    return m
+
+
+def _command_dict(m: dict[str, Any]) -> dict[str, Any]:
+    """A format-2 ``/command`` as format 1's JSON (``encode.encode_output``)."""
+    c = m["command"]
+    if c is not None:
+        keys = ("speed", "turn") if c["type"] == "CtrlCommand" else ("left", "right")
+        c = {"type": c["type"], **{k: _finite(c[k]) for k in keys}, "priority": c["priority"]}
+    return {
+        "tick": m["tick"], "mode": m["mode"], "command": c,
+        "desired_rad": _finite(m["desired_rad"]),
+        "desired_speed_mps": _finite(m["desired_speed_mps"]),
+        "cross_track_m": _finite(m["cross_track_m"]), "to_go_m": _finite(m["to_go_m"]),
+        "leg": None if m["leg"] < 0 else m["leg"],
+        "events": [[e["kind"], _finite(e["t_s"]),
+                    None if e["waypoint_index"] < 0 else e["waypoint_index"]]
+                   for e in m["events"]],
+        "request": json.loads(m["request"]),
+    }
+
+
+#: Format 2's protobuf ``missionkit.*`` messages: layout, and the dict format 1's JSON gave.
+_MESSAGES: dict[str, tuple[Message, Callable[[dict[str, Any]], dict[str, Any]]]] = {
+    TRACKS_MESSAGE.name: (TRACKS_MESSAGE, _tracks_dict),
+    COMMAND_MESSAGE.name: (COMMAND_MESSAGE, _command_dict),
+    STATE_MESSAGE.name: (STATE_MESSAGE, dict),
+}
+
+
+def _message(name: str, data: bytes, where: str) -> dict[str, Any]:
+    layout, as_dict = _MESSAGES[name]
+    try:
+        return as_dict(layout.decode(data))
+    except (WireError, ValueError, KeyError, TypeError) as exc:
+        raise McapReadError(f"{where}: a {name} message of {len(data)} bytes does not "
+                            f"decode: {exc}") from None
+
+
 def read_run(path: str | Path, *, decode_protobuf: bool = False,
              topics: Iterable[str] | None = None) -> RunLogFile:
     """Read a run log.
@@ -228,6 +283,8 @@ def _read(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFil
                     raise McapReadError(f"{where}: bad JSON: {exc}") from None
             elif name in _FLAT:
                 data = _flat(name, message.data, where)
+            elif name in _MESSAGES and enc == "protobuf":
+                data = _message(name, message.data, where)
             elif decoder is not None and enc == "protobuf" and schema is not None:
                 fn = decoders.get(schema.id)
                 if fn is None:

@@ -27,7 +27,6 @@ the rest of the code has always imported them.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -36,21 +35,17 @@ from typing import TYPE_CHECKING, Any
 
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.requests import FollowLegs
-from missionkit.links.liveview import pose_quaternion
 from missionkit.logs.encode import (
     BASE_LINK_FRAME,
-    LOCAL_BASE,
-    LOCAL_TRUTH,
-    StateEncoder,
-    TracksEncoder,
+    encode_command,
     encode_location_fix,
     encode_nav,
     encode_output,
     encode_request,
+    encode_state,
+    encode_tf,
     encode_tracks,
-    encode_transform,
     encode_truth,
-    static_transform,
     time_ns,
 )
 from missionkit.logs.frames import camera_message, point_cloud_message
@@ -63,6 +58,7 @@ from missionkit.logs.schemas import (
     FORMAT_VERSION,
     JSON_SCHEMAS,
     NAV_PROTO,
+    PROTO_MESSAGES,
     PROTO_RECORDS,
     TRUTH_PROTO,
     McapLogError,
@@ -74,6 +70,7 @@ from missionkit.simrun.run import CONTROL_DT_S, RunRecorder, TickRecord
 if TYPE_CHECKING:
     from missionkit.engine.trace import StateChange
     from missionkit.mission.model import Mission
+    from missionkit.perception.types import TrackedObject
     from missionkit.simrun.run import SimRun
 
 __all__ = [
@@ -98,6 +95,10 @@ __all__ = [
 ]
 
 
+# pymap3d's conversion costs about 0.3 ms a call whatever the number of points
+_FIXES_PER_CONVERSION = 1000
+
+
 def _file_text(path: str | None) -> bytes | None:
     if not path:
         return None
@@ -116,8 +117,9 @@ class McapRecorder(RunRecorder):
             mission name is known).
         autopilot_overrides: The ``autopilot_overrides`` given to ``run_simulation``,
             recorded so a replay builds the same autopilot.
-        batch_ticks: Ticks buffered before they are written (the ``/gnss`` fixes'
-            geodetic conversion runs once per batch; sensor frames go out at once).
+        batch_ticks: Ticks buffered before they are written (sensor frames go out at
+            once; the ``/gnss`` fixes are converted to latitude and longitude 1000 at a
+            time).
         jpeg_quality: JPEG quality of the ``/camera`` images (1-100).
         camera_period_s: Least simulated time between two ``/camera`` images (0: every
             new frame). A 1280 x 720 JPEG is about 45 kB.
@@ -162,15 +164,12 @@ class McapRecorder(RunRecorder):
         self._frame: LocalFrame | None = None
         self._alt_m = 0.0
         self._fixes: list[tuple[int, bytes, float, float, float]] = []
-        self._batch: list[TickRecord] = []
+        self._batch: list[tuple[TickRecord, tuple[TrackedObject, ...]]] = []
         self._last_request: object = object()
         self._last_request_json = "null"
         self._scene: SceneUpdates | None = None
         # the frames last written (kept alive, so `is` tells a new frame from the same one)
         self._last_frames: dict[str, Any] = {}
-        self._static_tf = b""
-        self._state = StateEncoder()
-        self._tracks = TracksEncoder()
 
     @property
     def is_open(self) -> bool:
@@ -206,21 +205,24 @@ class McapRecorder(RunRecorder):
         except Exception as exc:
             raise McapLogError(f"{self.path}: cannot write the MCAP log: {exc}") from exc
         self._context, self._writer = context, writer
-        kinds = {"foxglove.SceneUpdate": fc.SceneUpdateChannel,
-                 "foxglove.PointCloud": fc.PointCloudChannel,
+        kinds = {"foxglove.PointCloud": fc.PointCloudChannel,
                  "foxglove.CompressedImage": fc.CompressedImageChannel,
                  "foxglove.Log": fc.LogChannel}
+        # the per-tick and the scene's Foxglove messages are packed here (encode, scene)
+        packed: dict[str, Any] = {"foxglove.LocationFix": fm.LocationFix,
+                                  "foxglove.FrameTransforms": fm.FrameTransforms,
+                                  "foxglove.SceneUpdate": fm.SceneUpdate}
+        own = {**{n: r.descriptor_set() for n, r in PROTO_RECORDS.items()},
+               **{n: m.descriptor_set() for n, m in PROTO_MESSAGES.items()}}
         for topic, name in CHANNELS.items():
             if name in kinds:
                 self._ch[topic] = kinds[name](topic, context=context)
-            elif name in ("foxglove.LocationFix", "foxglove.FrameTransforms"):
-                sdk = fm.LocationFix if name == "foxglove.LocationFix" else fm.FrameTransforms
-                self._ch[topic] = foxglove.Channel(topic, schema=sdk.get_schema(),
+            elif name in packed:
+                self._ch[topic] = foxglove.Channel(topic, schema=packed[name].get_schema(),
                                                    message_encoding="protobuf",
                                                    context=context).base
-            elif name in PROTO_RECORDS:
-                schema = foxglove.Schema(name=name, encoding="protobuf",
-                                         data=PROTO_RECORDS[name].descriptor_set())
+            elif name in own:
+                schema = foxglove.Schema(name=name, encoding="protobuf", data=own[name])
                 self._ch[topic] = foxglove.Channel(topic, schema=schema,
                                                    message_encoding="protobuf",
                                                    context=context).base
@@ -253,7 +255,6 @@ class McapRecorder(RunRecorder):
             if data is not None:
                 writer.attach(log_time=0, create_time=0, name=name,
                               media_type="application/yaml", data=data)
-        self._static_tf = static_transform()
 
     def tick(self, record: TickRecord) -> None:
         """Take one control tick (written with its batch: see ``batch_ticks``)."""
@@ -262,9 +263,8 @@ class McapRecorder(RunRecorder):
         if record.frames:
             # the perception model reuses its frames dict: the sensor frames go out now
             self._sensor_frames(record.frames, time_ns(record.t_s))
-        if not isinstance(record.tracks, tuple):
-            record = dataclasses.replace(record, tracks=tuple(record.tracks))
-        self._batch.append(record)
+        tracks = record.tracks
+        self._batch.append((record, tracks if tracks.__class__ is tuple else tuple(tracks)))
         if len(self._batch) >= self.batch_ticks:
             self._write_batch()
 
@@ -272,47 +272,44 @@ class McapRecorder(RunRecorder):
         # One batch at a time: the same code on many ticks in a row runs much faster
         # than interleaved with the simulator's (measured: about half the cost).
         batch, self._batch = self._batch, []
-        for record in batch:
-            self._write_tick(record)
-        self._flush_fixes()
-
-    def _write_tick(self, record: TickRecord) -> None:
-        k = self.ticks
-        self.ticks += 1
-        t = record.t_s
-        t_text = repr(t)
-        ns = time_ns(t)
+        if not batch:
+            return
         ch = self._ch
-        nav = record.nav
-        st = record.truth
-        stamp = pb_timestamp(ns)
-        truth_tf = encode_transform(stamp, LOCAL_TRUTH, st.x_m, st.y_m,
-                                    pose_quaternion(st.psi_rad))
-        if nav is not None:
-            ch["/nav"].log(encode_nav(k, nav), ns, None)
-            self._fixes.append((ns, stamp, nav.x_m, nav.y_m, nav.heading_rad))
-            nav_tf = encode_transform(stamp, LOCAL_BASE, nav.x_m, nav.y_m,
-                                      pose_quaternion(nav.heading_rad, nav.pitch_rad,
-                                                      nav.roll_rad))
-            ch["/tf"].log(self._static_tf + nav_tf + truth_tf, ns, None)
-        else:
-            ch["/tf"].log(self._static_tf + truth_tf, ns, None)
-        ch["/tracks"].log(self._tracks.encode(k, t, t_text, record.tracks), ns, None)
-        request = record.request
-        if request is not self._last_request:
-            self._last_request = request
-            self._last_request_json = encode_request(request)
-        ch["/command"].log(encode_output(k, record.output, self._last_request_json).encode(),
-                           ns, None)
-        ch["/state"].log(self._state.encode(record.state, k, t_text), ns, None)
-        ch["/truth"].log(encode_truth(k, st.x_m, st.y_m, st.psi_rad), ns, None)
-        for tr in record.transitions:
-            self._log_transition(tr)
-        if self._scene is not None:
-            path = request.waypoints if isinstance(request, FollowLegs) else None
-            scene = self._scene.update(t, ns, path, record.tracks)
+        log_nav, log_tf, log_tracks = ch["/nav"].log, ch["/tf"].log, ch["/tracks"].log
+        log_command, log_state = ch["/command"].log, ch["/state"].log
+        log_truth, log_scene = ch["/truth"].log, ch["/scene"].log
+        fixes = self._fixes
+        scene = self._scene
+        k = self.ticks
+        for record, tracks in batch:
+            t = record.t_s
+            ns = time_ns(t)
+            nav = record.nav
+            st = record.truth
+            stamp = pb_timestamp(ns)
+            log_tf(encode_tf(stamp, nav, st.x_m, st.y_m, st.psi_rad), ns, None)
+            if nav is not None:
+                log_nav(encode_nav(k, nav), ns, None)
+                fixes.append((ns, stamp, nav.x_m, nav.y_m, nav.heading_rad))
+            log_tracks(encode_tracks(k, tracks), ns, None)
+            request = record.request
+            if request is not self._last_request:
+                self._last_request = request
+                self._last_request_json = encode_request(request)
+            log_command(encode_command(k, record.output, self._last_request_json), ns, None)
+            log_state(encode_state(k, t, record.state), ns, None)
+            log_truth(encode_truth(k, st.x_m, st.y_m, st.psi_rad), ns, None)
+            for tr in record.transitions:
+                self._log_transition(tr)
             if scene is not None:
-                ch["/scene"].log(scene, log_time=ns)
+                path = request.waypoints if isinstance(request, FollowLegs) else None
+                update = scene.update(t, ns, path, tracks)
+                if update is not None:
+                    log_scene(update, ns, None)
+            k += 1
+        self.ticks = k
+        if len(fixes) >= _FIXES_PER_CONVERSION:
+            self._flush_fixes()
 
     def end(self, run: SimRun) -> None:
         """Write the summary and close the file."""
@@ -331,6 +328,7 @@ class McapRecorder(RunRecorder):
         if writer is None:
             return
         self._write_batch()
+        self._flush_fixes()
         self._writer = None
         for channel in self._ch.values():
             channel.close()

@@ -2,9 +2,17 @@
 
 :data:`CHANNELS` maps each topic to its schema name; ``docs/logs.md`` describes each
 channel. Foxglove's well-known schemas come from foxglove-sdk; the ``missionkit.*``
-channels are either flat protobuf records (:data:`NAV_PROTO`, :data:`TRUTH_PROTO`,
-packed by hand in :mod:`missionkit.logs.encode`) or JSON with a JSON Schema
-(:data:`JSON_SCHEMAS`).
+channels written each tick are protobuf messages packed by hand in
+:mod:`missionkit.logs.encode` (the flat records :data:`NAV_PROTO` and
+:data:`TRUTH_PROTO`; :data:`TRACKS_MESSAGE`, :data:`COMMAND_MESSAGE`,
+:data:`STATE_MESSAGE`), so every double is exact and no float is turned into text; the
+run's description ``/run`` is JSON with a JSON Schema (:data:`JSON_SCHEMAS`).
+
+Format versions (:data:`FORMAT_VERSION`, on ``/run`` and in the ``missionkit.run``
+metadata): 1 wrote ``/tracks``, ``/command`` and ``/state`` as JSON with a JSON Schema
+(shortest round-trip float text, ``null`` for None and non-finite numbers); 2 writes
+them as protobuf (schema names unchanged), and each ``/scene`` update packed by hand.
+:mod:`missionkit.logs.read` reads both into the same dicts.
 """
 
 from __future__ import annotations
@@ -14,23 +22,37 @@ from collections.abc import Sequence
 from typing import Any
 
 from missionkit.guidance.state import NavState
-from missionkit.logs.wire import FlatRecord
+from missionkit.logs.wire import (
+    TYPE_BOOL,
+    TYPE_DOUBLE,
+    TYPE_FIXED64,
+    TYPE_INT64,
+    TYPE_MESSAGE,
+    TYPE_STRING,
+    Field,
+    FlatRecord,
+    Message,
+)
 
 __all__ = [
     "ATTACHMENT_MISSION",
     "ATTACHMENT_VESSEL",
     "ATTACHMENT_WORLD",
     "CHANNELS",
+    "COMMAND_MESSAGE",
     "FORMAT_VERSION",
     "JSON_SCHEMAS",
     "NAV_PROTO",
+    "PROTO_MESSAGES",
     "PROTO_RECORDS",
+    "STATE_MESSAGE",
+    "TRACKS_MESSAGE",
     "TRUTH_PROTO",
     "McapLogError",
 ]
 
 #: Version of this log layout, in the ``missionkit.run`` metadata and on ``/run``.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 #: Topic -> schema name of every channel a simulated run's log can hold.
 CHANNELS: dict[str, str] = {
@@ -64,6 +86,41 @@ TRUTH_PROTO = FlatRecord("missionkit.Truth", ("x_m", "y_m", "heading_rad"))
 #: The flat protobuf records by schema name.
 PROTO_RECORDS: dict[str, FlatRecord] = {p.name: p for p in (NAV_PROTO, TRUTH_PROTO)}
 
+_TRACK = Message("missionkit.Tracks.Track", (
+    Field(1, "id", TYPE_INT64), Field(2, "colour", TYPE_STRING), Field(3, "x_m", TYPE_DOUBLE),
+    Field(4, "y_m", TYPE_DOUBLE), Field(5, "sigma_m", TYPE_DOUBLE),
+    Field(6, "last_detection_t_s", TYPE_DOUBLE), Field(7, "confirmed", TYPE_BOOL),
+    Field(8, "size_m", TYPE_DOUBLE)))
+#: The ``/tracks`` message: ``tick`` and the tracks the engine got, every field exact
+#: (``colour`` empty: none).
+TRACKS_MESSAGE = Message("missionkit.Tracks", (
+    Field(1, "tick", TYPE_FIXED64), Field(2, "tracks", TYPE_MESSAGE, True, _TRACK)), (_TRACK,))
+
+_THRUST = Message("missionkit.Command.Thrust", (
+    Field(1, "type", TYPE_STRING), Field(2, "speed", TYPE_DOUBLE), Field(3, "turn", TYPE_DOUBLE),
+    Field(4, "left", TYPE_DOUBLE), Field(5, "right", TYPE_DOUBLE),
+    Field(6, "priority", TYPE_INT64)))
+_EVENT = Message("missionkit.Command.Event", (
+    Field(1, "kind", TYPE_STRING), Field(2, "t_s", TYPE_DOUBLE),
+    Field(3, "waypoint_index", TYPE_INT64)))
+#: The ``/command`` message: the autopilot's output of a tick and the guidance request.
+#: NaN stands for a value the output does not have (``desired_rad``, ``cross_track_m``,
+#: ``to_go_m``, an event's ``t_s``), -1 for no leg or waypoint; ``command`` is absent
+#: without output; ``request`` is the request's JSON text (``null``: none).
+COMMAND_MESSAGE = Message("missionkit.Command", (
+    Field(1, "tick", TYPE_FIXED64), Field(2, "mode", TYPE_STRING),
+    Field(3, "command", TYPE_MESSAGE, message=_THRUST), Field(4, "desired_rad", TYPE_DOUBLE),
+    Field(5, "desired_speed_mps", TYPE_DOUBLE), Field(6, "cross_track_m", TYPE_DOUBLE),
+    Field(7, "to_go_m", TYPE_DOUBLE), Field(8, "leg", TYPE_INT64),
+    Field(9, "events", TYPE_MESSAGE, True, _EVENT), Field(10, "request", TYPE_STRING)),
+    (_THRUST, _EVENT))
+#: The ``/state`` message: ``tick``, ``t_s`` and the active state after the tick.
+STATE_MESSAGE = Message("missionkit.State", (
+    Field(1, "tick", TYPE_FIXED64), Field(2, "t_s", TYPE_DOUBLE), Field(3, "state", TYPE_STRING)))
+#: The protobuf messages with nested fields by schema name.
+PROTO_MESSAGES: dict[str, Message] = {
+    m.name: m for m in (TRACKS_MESSAGE, COMMAND_MESSAGE, STATE_MESSAGE)}
+
 _NUM = {"type": "number"}
 _NUM_OR_NULL = {"type": ["number", "null"]}
 _TICK = {"tick": {"type": "integer", "description": "control tick index"},
@@ -75,35 +132,8 @@ def _schema(title: str, properties: dict[str, Any], required: Sequence[str]) -> 
             "required": list(required)}
 
 
-#: JSON Schema of each JSON ``missionkit.*`` channel (``/nav`` and ``/truth`` are protobuf).
+#: JSON Schema of each JSON ``missionkit.*`` channel (the per-tick ones are protobuf).
 JSON_SCHEMAS: dict[str, dict[str, Any]] = {
-    "missionkit.Tracks": _schema(
-        "missionkit.Tracks",
-        {"tick": _TICK["tick"], "tracks": {"type": "array", "items": {
-            "type": "object", "properties": {
-                "id": {"type": "integer"}, "colour": {"type": ["string", "null"]},
-                "x_m": _NUM_OR_NULL, "y_m": _NUM_OR_NULL, "sigma_m": _NUM_OR_NULL,
-                "last_detection_t_s": _NUM_OR_NULL, "confirmed": {"type": "boolean"},
-                "size_m": _NUM_OR_NULL},
-            "required": ["id", "colour", "x_m", "y_m"]}}},
-        ("tick", "tracks"),
-    ),
-    "missionkit.Command": _schema(
-        "missionkit.Command",
-        {"tick": _TICK["tick"],
-         "mode": {"type": "string", "description": "autopilot mode, `none` without output"},
-         "command": {"type": ["object", "null"],
-                     "description": "CtrlCommand {speed, turn} or DiffCommand {left, right}"},
-         "desired_rad": _NUM_OR_NULL, "desired_speed_mps": _NUM_OR_NULL,
-         "cross_track_m": _NUM_OR_NULL, "to_go_m": _NUM_OR_NULL,
-         "leg": {"type": ["integer", "null"]},
-         "events": {"type": "array", "items": {"type": "array"}},
-         "request": {"type": ["object", "null"], "description": "guidance request; `type`"}},
-        ("tick", "mode", "command", "request"),
-    ),
-    "missionkit.State": _schema(
-        "missionkit.State", {**_TICK, "state": {"type": "string"}}, ("tick", "t_s", "state")
-    ),
     "missionkit.Run": _schema(
         "missionkit.Run",
         {"format": {"type": "integer"}, "mission": {"type": "string"},

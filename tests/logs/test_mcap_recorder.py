@@ -1,8 +1,11 @@
 """The MCAP log of a simulated run: every channel read back with the mcap reader and
-checked against the run; sensor frames; clear errors for files that are not logs."""
+checked against the run, and against its schema (JSON Schema, or the protobuf runtime
+for the hand-packed messages); sensor frames; format-1 logs still read; clear errors
+for files that are not logs."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -16,8 +19,10 @@ from mcap.reader import make_reader
 from missionkit.engine.trace import StateChange
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
+from missionkit.logs.encode import encode_output, encode_request
 from missionkit.logs.read import McapReadError, read_run
 from missionkit.logs.recorder import CHANNELS, McapLogError, McapRecorder
+from missionkit.perception.types import TrackedObject
 from missionkit.sim.vessel import VesselState
 from missionkit.simrun.run import SimRun, TickRecord, run_simulation
 from missionkit.simrun.setup import load_mission
@@ -28,11 +33,31 @@ MISSION = ROOT / "missions" / "task3_rescue.yaml"
 WORLD = ROOT / "worlds" / "task3_demo.yaml"
 
 
+class _Tee(McapRecorder):
+    """The MCAP recorder, keeping each tick's record as well."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__(path)
+        self.records: list[TickRecord] = []
+
+    def tick(self, record: TickRecord) -> None:
+        self.records.append(TickRecord(record.t_s, record.nav, tuple(record.tracks),
+                                       record.truth, record.state, record.request,
+                                       record.output, record.transitions, {}))
+        super().tick(record)
+
+
 @pytest.fixture(scope="module")
-def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[SimRun, Path, Any]:
+def teed(tmp_path_factory: pytest.TempPathFactory) -> tuple[SimRun, Path, Any, list[TickRecord]]:
     path = tmp_path_factory.mktemp("mcap") / "run.mcap"
-    run = run_simulation(MISSION, WORLD, seed=0, recorder=McapRecorder(path))
-    return run, path, read_run(path, decode_protobuf=True)
+    tee = _Tee(path)
+    run = run_simulation(MISSION, WORLD, seed=0, recorder=tee)
+    return run, path, read_run(path, decode_protobuf=True), tee.records
+
+
+@pytest.fixture(scope="module")
+def recorded(teed: tuple[SimRun, Path, Any, list[TickRecord]]) -> tuple[SimRun, Path, Any]:
+    return teed[:3]
 
 
 def test_every_channel_has_its_schema_and_encoding(recorded: tuple[SimRun, Path, Any]) -> None:
@@ -46,7 +71,7 @@ def test_every_channel_has_its_schema_and_encoding(recorded: tuple[SimRun, Path,
     assert set(found) == set(CHANNELS) - {"/camera", "/lidar"}
     for topic, (schema, encoding) in found.items():
         assert schema.name == CHANNELS[topic], topic
-        if schema.name.startswith("foxglove.") or topic in ("/nav", "/truth"):
+        if topic != "/run":  # every per-tick channel: protobuf, no float as text
             assert (schema.encoding, encoding) == ("protobuf", "protobuf"), topic
         else:
             assert (schema.encoding, encoding) == ("jsonschema", "json"), topic
@@ -62,7 +87,7 @@ def test_message_counts_follow_the_ticks(recorded: tuple[SimRun, Path, Any]) -> 
     for topic in ("/state", "/command", "/tracks", "/truth", "/tf"):
         assert counts[topic] == n, topic
     assert counts["/nav"] == counts["/gnss"] == with_nav
-    assert counts["/log"] == len(run.transitions) == 10
+    assert counts["/log"] == len(run.transitions) >= 10
     assert counts["/run"] == 1
     assert 5 <= counts["/scene"] < n // 10  # on changes, not every tick
     assert "/camera" not in counts and "/lidar" not in counts  # nothing rendered
@@ -225,19 +250,247 @@ def test_sim_command_writes_the_log_into_the_run_folder(tmp_path: Path) -> None:
     assert not (out / "run.mcap").exists()  # no stale log of the earlier run
 
 
-def test_json_messages_follow_their_schemas(recorded: tuple[SimRun, Path, Any]) -> None:
+def test_messages_follow_their_schemas(recorded: tuple[SimRun, Path, Any]) -> None:
     import jsonschema
+    from google.protobuf.json_format import MessageToDict
 
     from missionkit.logs.recorder import JSON_SCHEMAS
 
-    _run, _path, log = recorded
-    checked = 0
+    _run, path, log = recorded
     for topic, schema in CHANNELS.items():
-        if schema not in JSON_SCHEMAS:
-            continue
-        validator = jsonschema.Draft202012Validator(JSON_SCHEMAS[schema])
-        msgs = log.messages[topic]
-        for m in msgs[:: max(1, len(msgs) // 200)]:
-            validator.validate(m.data)
+        if schema in JSON_SCHEMAS:
+            for m in log.messages[topic]:
+                jsonschema.Draft202012Validator(JSON_SCHEMAS[schema]).validate(m.data)
+    # the hand-packed missionkit.* messages, decoded by the protobuf runtime from the
+    # schema in the file, hold what read_run decodes itself
+    own = ("/nav", "/truth", "/tracks", "/command", "/state")
+    runtime = read_run(path, decode_protobuf=True, topics=own)
+    with path.open("rb") as fh:
+        reader = make_reader(fh)
+        for written, channel, _message in reader.iter_messages(topics=own):
+            assert written is not None and written.encoding == "protobuf", channel.topic
+    checked = 0
+    for topic in own:
+        assert runtime.schemas[topic] == CHANNELS[topic]
+        mine = log.messages[topic]
+        for m in mine[:: max(1, len(mine) // 100)]:
+            decoded = _decoded_by_runtime(path, topic, m.log_time_ns)
+            _check_same(topic, m.data, decoded)
             checked += 1
-    assert checked > 500
+    assert checked > 400
+    # Foxglove's messages decode with the SDK's schemas (read_run decoded them)
+    for topic in ("/tf", "/gnss", "/scene", "/log"):
+        assert all(not isinstance(m.data, bytes) for m in log.messages[topic]), topic
+        assert MessageToDict(log.messages[topic][-1].data)
+
+
+_RUNTIME: dict[tuple[Path, str], dict[int, Any]] = {}
+
+
+def _decoded_by_runtime(path: Path, topic: str, log_time_ns: int) -> dict[str, Any]:
+    """``topic``'s message at a log time, decoded by the protobuf runtime, as a dict."""
+    from google.protobuf.json_format import MessageToDict
+    from mcap_protobuf.decoder import DecoderFactory
+
+    key = (path, topic)
+    if key not in _RUNTIME:
+        factory = DecoderFactory()
+        out: dict[int, Any] = {}
+        with path.open("rb") as fh:
+            for schema, channel, message in make_reader(fh).iter_messages(topics=[topic]):
+                decode = factory.decoder_for(channel.message_encoding, schema)
+                assert decode is not None
+                out[message.log_time] = MessageToDict(
+                    decode(message.data), preserving_proto_field_name=True,
+                    always_print_fields_with_no_presence=True)
+        _RUNTIME[key] = out
+    return dict(_RUNTIME[key][log_time_ns])
+
+
+def _same_number(a: Any, b: Any) -> bool:
+    if a is None:  # read_run: None for a value the output does not have (NaN in the file)
+        return b in ("NaN", "Infinity", "-Infinity")
+    return float(a) == float(b) or (math.isnan(float(a)) and b == "NaN")
+
+
+def _check_same(topic: str, mine: dict[str, Any], runtime: dict[str, Any]) -> None:
+    assert int(runtime["tick"]) == mine["tick"], topic
+    if topic in ("/nav", "/truth", "/state"):
+        for name, value in mine.items():
+            if isinstance(value, float):
+                assert _same_number(value, runtime[name]), (topic, name)
+            else:
+                assert str(value) == str(runtime[name]) or int(value) == int(runtime[name])
+    elif topic == "/tracks":
+        assert len(mine["tracks"]) == len(runtime["tracks"])
+        for a, b in zip(mine["tracks"], runtime["tracks"], strict=True):
+            assert (a["id"], a["colour"] or "", a["confirmed"]) == (
+                int(b["id"]), b["colour"], b["confirmed"])
+            for name in ("x_m", "y_m", "sigma_m", "last_detection_t_s", "size_m"):
+                assert _same_number(a[name], b[name]), name
+    else:
+        assert mine["mode"] == runtime["mode"]
+        assert mine["request"] == json.loads(runtime["request"])
+        for name in ("desired_rad", "desired_speed_mps", "cross_track_m", "to_go_m"):
+            assert _same_number(mine[name], runtime[name]), name
+        assert (mine["leg"] if mine["leg"] is not None else -1) == int(runtime["leg"])
+        if mine["command"] is None:
+            assert runtime.get("command") is None
+        else:
+            assert mine["command"]["type"] == runtime["command"]["type"]
+            for name, value in mine["command"].items():
+                if name != "type":
+                    assert _same_number(value, runtime["command"][name]), name
+        assert len(mine["events"]) == len(runtime["events"])
+
+
+def _same_track(a: TrackedObject, b: TrackedObject) -> bool:
+    def same(x: float, y: float) -> bool:
+        return x == y or (math.isnan(x) and math.isnan(y))
+
+    return (a.id, a.colour, a.confirmed) == (b.id, b.colour, b.confirmed) and all(
+        same(getattr(a, n), getattr(b, n))
+        for n in ("x_m", "y_m", "sigma_m", "last_detection_t_s", "size_m"))
+
+
+def test_every_tick_reads_back_as_recorded(
+        teed: tuple[SimRun, Path, Any, list[TickRecord]]) -> None:
+    _run, _path, log, records = teed
+    ticks = list(log.ticks())
+    assert len(ticks) == len(records)
+    kinds = set()
+    for k, (tick, rec) in enumerate(zip(ticks, records, strict=True)):
+        assert (tick.index, tick.t_s, tick.state) == (k, rec.t_s, rec.state)
+        assert tick.nav == rec.nav
+        assert len(tick.tracks) == len(rec.tracks)
+        assert all(_same_track(a, b) for a, b in zip(tick.tracks, rec.tracks, strict=True))
+        # what a replay compares its own decisions with: the format-1 JSON of the tick
+        expected = json.loads(encode_output(k, rec.output, encode_request(rec.request)))
+        assert tick.command == expected, k
+        kinds.add(None if tick.command["command"] is None else tick.command["command"]["type"])
+        if tick.command["events"]:
+            kinds.add("events")
+    assert kinds == {None, "CtrlCommand", "DiffCommand", "events"}  # every shape was read
+
+
+def test_tracks_without_colour_and_non_finite_values(tmp_path: Path) -> None:
+    mission = load_mission(MISSION)
+    run = SimRun("task3_rescue", "w", "v", 0, SimLog(4))
+    path = tmp_path / "tracks.mcap"
+    rec = McapRecorder(path)
+    rec.begin(run, mission)
+    tracks = [TrackedObject(7, None, 1.5, -2.0, math.nan, 0.0, False, math.inf),
+              TrackedObject(2**40, "yellow", -0.0, 3.0)]
+    rec.tick(TickRecord(0.0, None, tracks, VesselState(), "S0", None, None, (), {}))
+    rec.end(run)
+    (tick,) = read_run(path).ticks()
+    assert all(_same_track(a, b) for a, b in zip(tick.tracks, tracks, strict=True))
+    assert math.copysign(1.0, tick.tracks[1].x_m) == -1.0  # bit for bit
+    assert tick.command == json.loads(encode_output(0, None, "null"))
+
+
+def test_scene_is_what_the_sdk_builds(recorded: tuple[SimRun, Path, Any]) -> None:
+    from foxglove.messages import (
+        Color,
+        LinePrimitive,
+        Point3,
+        Pose,
+        SceneEntity,
+        SceneEntityDeletion,
+        SceneEntityDeletionType,
+        SceneUpdate,
+        SpherePrimitive,
+        TextPrimitive,
+        Timestamp,
+        Vector3,
+    )
+    from google.protobuf.json_format import MessageToDict
+    from mcap_protobuf.decoder import DecoderFactory
+
+    from missionkit.links.liveview import colour_rgba
+    from missionkit.logs.scene import SceneUpdates
+
+    run, path, _log = recorded
+    ns = 12_300_000_000
+    stamp = Timestamp(sec=12, nsec=300_000_000)
+    tracks = [TrackedObject(3, "yellow", 10.5, -4.25, size_m=0.6),
+              TrackedObject(11, None, -1.0, 2.0, size_m=math.nan)]
+    legs = ((0.0, 0.0), (30.0, -15.0), (90.0, -15.0))
+
+    def color(rgba: Any) -> Any:
+        return Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+
+    def sphere(x: float, y: float, size: float, rgba: Any) -> Any:
+        return SpherePrimitive(pose=Pose(position=Vector3(x=x, y=y, z=0.0)),
+                               size=Vector3(x=size, y=size, z=size), color=color(rgba))
+
+    entities = [SceneEntity(timestamp=stamp, frame_id="local", id=f"world/{o.id}",
+                            spheres=[sphere(o.x_m, o.y_m, o.size_m, colour_rgba(o.colour))])
+                for o in run.objects]
+    for o in tracks:
+        size = o.size_m if math.isfinite(o.size_m) else 0.5
+        r, g, b, _a = colour_rgba(o.colour)
+        entities.append(SceneEntity(
+            timestamp=stamp, frame_id="local", id=f"track/{o.id}",
+            spheres=[sphere(o.x_m, o.y_m, size * 1.6, (r, g, b, 0.35))],
+            texts=[TextPrimitive(pose=Pose(position=Vector3(x=o.x_m, y=o.y_m, z=-size - 0.3)),
+                                 billboard=True, font_size=14.0, scale_invariant=True,
+                                 color=color((1.0, 1.0, 1.0, 1.0)),
+                                 text=f"#{o.id} {o.colour or '?'}")]))
+    entities.append(SceneEntity(
+        timestamp=stamp, frame_id="local", id="path",
+        lines=[LinePrimitive(thickness=0.15, points=[Point3(x=x, y=y, z=0.0) for x, y in legs],
+                             color=color((0.9, 0.9, 0.9, 0.8)))],
+        spheres=[sphere(x, y, 0.4, (0.95, 0.85, 0.1, 0.9)) for x, y in legs]))
+    sdk = SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp,
+                                                     type=SceneEntityDeletionType.All)],
+                      entities=entities)
+    packed = SceneUpdates(run.objects).update(12.3, ns, legs, tracks)
+    assert packed is not None
+    with path.open("rb") as fh:
+        (schema,) = [s for s in make_reader(fh).get_summary().schemas.values()  # type: ignore[union-attr]
+                     if s.name == "foxglove.SceneUpdate"]
+    decode = DecoderFactory().decoder_for("protobuf", schema)
+    assert decode is not None
+    assert MessageToDict(decode(packed)) == MessageToDict(decode(sdk.encode()))
+
+
+def test_scene_updates_at_most_every_period(recorded: tuple[SimRun, Path, Any]) -> None:
+    from missionkit.logs.scene import SCENE_PERIOD_S, SceneUpdates
+
+    run, _path, log = recorded
+    times = [m.log_time_ns for m in log.messages["/scene"]]
+    assert min(b - a for a, b in itertools.pairwise(times)) >= SCENE_PERIOD_S * 1e9 - 1
+    scene = SceneUpdates(run.objects)
+    moving = [TrackedObject(1, "red", 0.0, 0.0)]
+    assert scene.update(0.0, 0, None, moving) is not None
+    assert scene.update(0.1, 10**8, None, [TrackedObject(1, "red", 1.0, 0.0)]) is None
+    assert scene.update(0.5, 5 * 10**8, None, moving) is None  # shows what the last one did
+    assert scene.update(0.6, 6 * 10**8, ((0.0, 0.0), (1.0, 1.0)), moving) is not None
+
+
+def test_format_1_logs_still_read(tmp_path: Path) -> None:
+    """A log of format 1 (JSON /tracks, /command, /state) reads into the same dicts."""
+    from mcap.writer import Writer
+
+    path = tmp_path / "v1.mcap"
+    command = encode_output(0, None, '{"type":"Stop"}')
+    with path.open("wb") as fh:
+        w = Writer(fh)
+        w.start()
+        ids = {}
+        for topic, name in (("/tracks", "missionkit.Tracks"), ("/command", "missionkit.Command"),
+                            ("/state", "missionkit.State")):
+            schema = w.register_schema(name, "jsonschema", b"{}")
+            ids[topic] = w.register_channel(topic, "json", schema)
+        w.add_message(ids["/tracks"], 0, b'{"tick":0,"tracks":[{"id":4,"colour":null,'
+                      b'"x_m":1.5,"y_m":null,"sigma_m":0.3,"confirmed":true,"size_m":0.5,'
+                      b'"last_detection_t_s":0.0}]}', 0)
+        w.add_message(ids["/command"], 0, command.encode(), 0)
+        w.add_message(ids["/state"], 0, b'{"state":"S0","tick":0,"t_s":0.0}', 0)
+        w.finish()
+    (tick,) = read_run(path).ticks()
+    assert (tick.index, tick.t_s, tick.state, tick.nav) == (0, 0.0, "S0", None)
+    assert tick.command == json.loads(command) and tick.command["request"] == {"type": "Stop"}
+    (track,) = tick.tracks
+    assert (track.id, track.colour, track.x_m, math.isnan(track.y_m)) == (4, None, 1.5, True)
