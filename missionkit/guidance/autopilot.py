@@ -40,6 +40,7 @@ from missionkit.guidance.requests import (
 )
 from missionkit.guidance.speed import SpeedController, SpeedTable
 from missionkit.guidance.state import NavState
+from missionkit.guidance.station import StationGains, StationKeeper, along_axis_push
 
 _NO_EVENTS: tuple[GuidanceEvent, ...] = ()
 #: A pivot keeps its direction while the error is beyond this (150 deg) the other way.
@@ -113,11 +114,11 @@ class Autopilot:
         self.smoother = (
             CourseSmoother(c.course_rate_limit_rps) if c.course_rate_limit_rps is not None else None
         )
+        self.station = StationKeeper(StationGains(max_command=c.hold_max_command))
         self.path: PathManager | None = None
         self._request: GuidanceRequest | None = None
         self._progress: LegProgress | None = None
         self._finished = False
-        self._holding = False
         self._pivot_dir = 0.0
 
     def reset(self) -> None:
@@ -157,7 +158,7 @@ class Autopilot:
         if self.smoother is not None:
             self.smoother.reset()
         self._finished = False
-        self._holding = False
+        self.station.reset()
         self._pivot_dir = 0.0
 
     def _start(self, request: GuidanceRequest, progress: LegProgress | None = None) -> None:
@@ -257,7 +258,8 @@ class Autopilot:
         return CtrlCommand(speed, turn, self.config.priority)
 
     def _pivot(self, target_rad: float, nav: NavState, hold_surge: bool = False,
-               hold_at: tuple[float, float] | None = None) -> DiffCommand:
+               hold_at: tuple[float, float] | None = None,
+               surge_push: float | None = None) -> DiffCommand:
         c = self.config
         error = wrap_pi(target_rad - nav.heading_rad)
         # Near a half turn the shortest way flips sign with every bit of heading noise:
@@ -270,17 +272,15 @@ class Autopilot:
         # 0.35 m/s on the IIVC catamaran): beside an object, hold the surge near zero
         # with a common mode.
         surge = 0.0
-        if hold_surge:
+        if surge_push is not None:
+            surge = surge_push
+        elif hold_surge:
             limit = c.pivot_max_surge
             push = -c.pivot_surge_gain_per_mps * nav.u_mps
             if hold_at is not None:
-                # Hold the point along the axis (the boat cannot push sideways): a PD on
-                # the along-axis error, on the speed over ground along the axis.
-                h = nav.heading_rad
-                along_err = (hold_at[0] - nav.x_m) * math.cos(h) + (
-                    hold_at[1] - nav.y_m) * math.sin(h)
-                along_v = nav.sog_mps * math.cos(nav.course_rad - h)
-                push = c.pivot_hold_gain_per_m * along_err - c.pivot_surge_gain_per_mps * along_v
+                # Hold the point along the axis (the boat cannot push sideways): the
+                # station keeper's along-axis hold.
+                push = along_axis_push(nav, hold_at, self.station.gains)
             surge = max(-limit, min(limit, push))
         return turn_in_place(self._pivot_dir * effort, c.priority, surge)
 
@@ -398,30 +398,15 @@ class Autopilot:
         return AutopilotOutput(command, "approach", bearing, speed, to_go_m=dist)
 
     def _hold_position(self, nav: NavState, req: HoldPosition, dt_s: float) -> AutopilotOutput:
-        c = self.config
-        dx = req.x_m - nav.x_m
-        dy = req.y_m - nav.y_m
-        dist = math.hypot(dx, dy)
-        # Hysteresis: settle once well inside, re-centre once outside the circle.
-        if self._holding and dist > req.radius_m:
-            self._holding = False
-        elif not self._holding and dist < 0.5 * req.radius_m:
-            self._holding = True
+        """Station keeping (:mod:`missionkit.guidance.station`): the axis at the point,
+        the distance along it held by a PID that learns the push of wind and current."""
+        st = self.station.step(nav, (req.x_m, req.y_m), req.radius_m, req.heading_rad, dt_s)
+        if st.pivot:
             self.pid.reset()
-            self.speed.reset()
-        if self._holding:
-            if (
-                req.heading_rad is not None
-                and abs(wrap_pi(req.heading_rad - nav.heading_rad)) >= c.hold_heading_tolerance_rad
-            ):
-                return AutopilotOutput(
-                    self._pivot(req.heading_rad, nav),
-                    "hold",
-                    wrap_pi(req.heading_rad),
-                    0.0,
-                    to_go_m=dist,
-                )
-            return AutopilotOutput(self._zero(), "hold", req.heading_rad, 0.0, to_go_m=dist)
-        speed = min(c.hold_max_speed_mps, c.hold_speed_gain_per_s * dist)
-        command, bearing = self._go_to(nav, dx, dy, speed, dt_s)
-        return AutopilotOutput(command, "hold", bearing, speed, to_go_m=dist)
+            command: CtrlCommand | DiffCommand = self._pivot(st.heading_rad, nav,
+                                                             surge_push=st.surge)
+        else:
+            turn = self.pid.step(wrap_pi(st.heading_rad - nav.heading_rad),
+                                 nav.yaw_rate_rps, dt_s)
+            command = self._ctrl(st.surge, turn)
+        return AutopilotOutput(command, "hold", st.heading_rad, 0.0, to_go_m=st.distance_m)

@@ -43,8 +43,6 @@ class AutopilotConfig:
             with ``TurnInPlace.hold_surge``, against the creep ahead of propellers weaker
             astern (0 turns it off).
         pivot_max_surge: Largest common-mode command of that surge hold.
-        pivot_hold_gain_per_m: With ``TurnInPlace.hold_at``, common-mode command per metre
-            of error along the boat's axis to the point held.
         pivot_angle_rad: ApproachPoint / HoldPosition pivot first when the bearing error
             is above this (ArduPilot's WP_PIVOT_ANGLE, 60 deg).
         max_lateral_accel_mps2: a_max of the corner speed limit ``sqrt(a_max r)``.
@@ -52,9 +50,8 @@ class AutopilotConfig:
         min_corner_speed_mps: Floor of the corner speed.
         approach_slowdown_m: ApproachPoint speed ramps down inside this distance.
         min_approach_speed_mps: Floor of the approach speed.
-        hold_max_speed_mps: Largest speed when re-centring in HoldPosition.
-        hold_speed_gain_per_s: Re-centring speed per metre of distance.
-        hold_heading_tolerance_rad: HoldPosition pivots to its heading beyond this.
+        hold_max_command: Largest along-axis /Ctrl speed command of station keeping
+            (HoldPosition; :mod:`missionkit.guidance.station` has its other gains).
         output: ``"ctrl"`` (Ctrl, Diff for pivots) or ``"diff"`` (everything as Diff).
         priority: Priority byte put in every command.
     """
@@ -79,16 +76,13 @@ class AutopilotConfig:
     pivot_gain_per_rad: float = 1.0
     pivot_surge_gain_per_mps: float = 1.0
     pivot_max_surge: float = 0.4
-    pivot_hold_gain_per_m: float = 0.4
     pivot_angle_rad: float = math.radians(60.0)
     max_lateral_accel_mps2: float = 0.5
     corner_slowdown_m: float = 10.0
     min_corner_speed_mps: float = 0.3
     approach_slowdown_m: float = 5.0
     min_approach_speed_mps: float = 0.2
-    hold_max_speed_mps: float = 0.6
-    hold_speed_gain_per_s: float = 0.2
-    hold_heading_tolerance_rad: float = math.radians(10.0)
+    hold_max_command: float = 0.6
     output: Literal["ctrl", "diff"] = "ctrl"
     priority: int = 1
 
@@ -104,9 +98,7 @@ class AutopilotConfig:
             "max_lateral_accel_mps2",
             "corner_slowdown_m",
             "approach_slowdown_m",
-            "hold_max_speed_mps",
-            "hold_speed_gain_per_s",
-            "hold_heading_tolerance_rad",
+            "hold_max_command",
         ):
             require_positive(getattr(self, name), f"AutopilotConfig.{name}", ControlError)
         for name in (
@@ -119,7 +111,6 @@ class AutopilotConfig:
             "pivot_min_effort",
             "pivot_surge_gain_per_mps",
             "pivot_max_surge",
-            "pivot_hold_gain_per_m",
             "min_corner_speed_mps",
             "min_approach_speed_mps",
         ):

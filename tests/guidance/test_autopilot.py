@@ -181,8 +181,9 @@ def test_hold_position_recentres_after_drift() -> None:
     request = HoldPosition(0.0, 0.0, radius_m=3.0)
     outputs, _ = run(Autopilot(), request, boat, 600.0)
     tail = [o.to_go_m or 0.0 for o in outputs[-3000:]]
-    assert max(tail) < 3.5  # stays in (or just at) its circle against the drift
-    assert any(o.desired_speed_mps > 0.0 for o in outputs[-3000:])  # thrust, not idle only
+    assert max(tail) < 3.0  # stays inside its circle against the drift
+    assert any(isinstance(o.command, CtrlCommand) and abs(o.command.speed) > 0.02
+               for o in outputs[-3000:])  # thrust, not idle only
 
 
 def test_stop_and_request_change_reset_controllers() -> None:
