@@ -1,5 +1,8 @@
 """`missionkit score RUN_DIR`: score a run folder the way the competition would.
 
+The task's rules (Task 1-3, by the mission's name or ``--task``) and the checks the
+mission's own declarations call for (:mod:`missionkit.scoring.checks`), one verdict.
+
 Only argparse is imported at module level (``missionkit validate`` stays fast); the
 scorers, and the plugin registry the mission is validated against, are imported by
 the handler. Exit codes: 0 passed, 1 failed, 2 could not score (the reason on stderr).
@@ -28,8 +31,9 @@ def register(subparsers: Any) -> None:
         "score",
         help="score a run folder by the competition's rules (exit 0 passed, 1 failed)",
         description="Score RUN_DIR (timeseries.csv, summary.json, scene.json) from the "
-        "true track: Task 1 path following, Task 2 gates and obstacles, Task 3 rescue. "
-        "Exit 0 passed, 1 failed, 2 could not score.",
+        "true track: Task 1 path following, Task 2 gates and obstacles, Task 3 rescue, and "
+        "for any mission what it declares: keep_clear clearances, targets circled, holds, "
+        "sweep coverage, geofence, time limit. Exit 0 passed, 1 failed, 2 could not score.",
     )
     p.add_argument("run_dir", metavar="RUN_DIR", help="run folder written by `missionkit sim`")
     p.add_argument("--format", choices=("text", "json"), default="text")

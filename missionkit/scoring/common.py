@@ -1,4 +1,4 @@
-"""What every scorer shares: the score type, picking balls by role, contacts, the generic scorer.
+"""What every scorer shares: the score type, picking balls by role, contacts, completion.
 
 A ball with a ``role`` is picked by its role only; a ball without one (``role: null``)
 by its colour. So a world that sets roles is scored exactly as written, and an older
@@ -24,7 +24,6 @@ __all__ = [
     "clearance_series",
     "completion_failures",
     "pick_balls",
-    "score_generic",
 ]
 
 Figure = float | int | bool | str
@@ -85,28 +84,3 @@ def completion_failures(record: RunRecord, time_limit_s: float = math.inf) -> li
     if record.duration_s > time_limit_s:
         out.append(f"took {record.duration_s:.1f} s, over the time limit of {time_limit_s:.0f} s")
     return out
-
-
-def score_generic(record: RunRecord) -> TaskScore:
-    """Any mission: completed, time, and hull contacts with any ball.
-
-    Passes when the mission completed and the hull touched no ball.
-    """
-    failures = completion_failures(record)
-    contacts = 0
-    min_clear = math.inf
-    for ball in record.objects:
-        lowest, touches = ball_contacts(record, ball)
-        min_clear = min(min_clear, lowest)
-        contacts += len(touches)
-        failures.extend(
-            f"{ball.colour} ball ({ball.label()}): contact at t={a.t_min_s:.1f} s" for a in touches
-        )
-    figures: dict[str, Figure] = {
-        "completed": record.completed,
-        "time_s": record.duration_s,
-        "balls_total": len(record.objects),
-        "contacts": contacts,
-        "min_clearance_m": min_clear if record.objects else math.nan,
-    }
-    return TaskScore("generic", record.completed and contacts == 0, figures, tuple(failures))

@@ -11,10 +11,11 @@ has 12,000 of them.
   with its closest point (contacts and near misses).
 - :func:`winding`: full circles round a ball, counted the way Virtual RobotX's wildlife
   task counts circling a marker with "virtual gates": the track is split into maximal
-  stretches within :data:`CIRCLE_RADIUS_M` of the ball; in each, the bearing of the
-  boat from the ball is unwrapped and accumulated; a circle counts each time one
-  stretch's accumulated angle reaches a further multiple of 2*pi in magnitude. A
-  straight pass, or a lawn-mower lane going by, turns less than pi and never counts.
+  stretches within :data:`CIRCLE_RADIUS_M` of the ball (or within a ring round it); in
+  each, the bearing of the boat from the ball is unwrapped and accumulated; a circle
+  counts each time one stretch's accumulated angle reaches a further multiple of 2*pi in
+  magnitude. A straight pass, or a lawn-mower lane going by, turns less than pi and
+  never counts.
 - :func:`line_crossings` / :func:`segment_crossings`: where and when the track crossed a
   line (a gate between two balls).
 - :func:`passes`: the side of a ball the boat was on when it crossed the line through
@@ -42,6 +43,7 @@ __all__ = [
     "line_crossings",
     "passes",
     "segment_crossings",
+    "stretches",
     "winding",
 ]
 
@@ -115,8 +117,8 @@ class Approach:
         return self.min_clearance_m <= 0.0
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Maximal runs of True as (first, last) index pairs, inclusive."""
+def stretches(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Maximal runs of True in a boolean series, as (first, last) index pairs, inclusive."""
     if mask.size == 0:
         return []
     m = mask.astype(np.int8)
@@ -138,7 +140,7 @@ def close_approaches(
             (e.g. 1e-9) to get contacts only.
     """
     out = []
-    for i0, i1 in _runs(clearance_m < threshold_m):
+    for i0, i1 in stretches(clearance_m < threshold_m):
         k = i0 + int(np.argmin(clearance_m[i0 : i1 + 1]))
         out.append(Approach(float(t_s[i0]), float(t_s[i1]), float(t_s[k]),
                             float(clearance_m[k])))
@@ -198,6 +200,7 @@ def winding(
     ball_x_m: float,
     ball_y_m: float,
     radius_m: float = CIRCLE_RADIUS_M,
+    inner_m: float = 0.0,
 ) -> Winding:
     """Count the full circles the track made round a ball (see the module docstring).
 
@@ -214,12 +217,15 @@ def winding(
         ball_x_m: North position of the ball.
         ball_y_m: East position of the ball.
         radius_m: Only stretches within this distance count.
+        inner_m: ... and no closer than this (a ring ``inner_m <= d <= radius_m``; 0: a
+            disc, as the tasks count).
     """
     dx = np.asarray(x_m, dtype=float) - ball_x_m
     dy = np.asarray(y_m, dtype=float) - ball_y_m
-    near = np.hypot(dx, dy) <= radius_m
-    stretches = _runs(near)
-    if not stretches:
+    distance = np.hypot(dx, dy)
+    near = (distance <= radius_m) & (distance >= inner_m)
+    spans = stretches(near)
+    if not spans:
         return Winding((), 0.0, 0)
     bearing = np.arctan2(dy, dx)
     step = np.diff(bearing)
@@ -227,7 +233,7 @@ def winding(
     circles: list[Circle] = []
     max_turn = 0.0
     tau = 2.0 * math.pi
-    for i0, i1 in stretches:
+    for i0, i1 in spans:
         if i1 == i0:
             continue
         cum = np.cumsum(step[i0:i1])  # cum[k]: angle turned at tick i0 + k + 1
@@ -241,7 +247,7 @@ def winding(
             k = int(np.argmax(cum <= -n * tau))
             circles.append(Circle(float(t_s[i0 + k + 1]), "ccw", start))
     circles.sort(key=lambda c: c.t_s)
-    return Winding(tuple(circles), max_turn, len(stretches))
+    return Winding(tuple(circles), max_turn, len(spans))
 
 
 @dataclass(frozen=True, slots=True)

@@ -16,7 +16,10 @@
 
 What the mission expects comes from what its actions declare
 (:mod:`missionkit.mission.declarations`), never from plugin names, so a third-party
-sweep or rescue plugin is scored as one.
+sweep or rescue plugin is scored as one. The failure lines name the targets by their
+colour (``red ball (id 3) ...`` on a mission that circles red balls); the figures keep
+their names (``yellow_total``, ``yellow_circled``, ...: the targets, whatever their
+colour), the columns a campaign's table is read by.
 - Time: the run's duration against the mission's time limit.
 
 Passes when every yellow ball was circled, no black ball (nor yellow one) was touched,
@@ -75,14 +78,14 @@ def score_task3(record: RunRecord, mission: Mission | None = None) -> TaskScore:
         if w.count:
             circled += 1
         else:
-            failures.append(f"yellow ball ({ball.label()}) at ({ball.x_m:.1f}, {ball.y_m:.1f}): "
-                            f"not circled (turned at most {math.degrees(w.max_turn_rad):.0f} deg "
-                            "round it within 10 m)")
+            failures.append(f"{target_colour} ball ({ball.label()}) at ({ball.x_m:.1f}, "
+                            f"{ball.y_m:.1f}): not circled (turned at most "
+                            f"{math.degrees(w.max_turn_rad):.0f} deg round it within 10 m)")
         lowest, touches = ball_contacts(record, ball)
         min_target_clear = min(min_target_clear, lowest)
         yellow_contacts += len(touches)
-        failures.extend(f"yellow ball ({ball.label()}): run over at t={a.t_min_s:.1f} s"
-                        for a in touches)
+        failures.extend(f"{target_colour} ball ({ball.label()}): run over at "
+                        f"t={a.t_min_s:.1f} s" for a in touches)
 
     contacts = 0
     near_misses = 0
@@ -93,8 +96,9 @@ def score_task3(record: RunRecord, mission: Mission | None = None) -> TaskScore:
         for a in approaches:
             if a.contact:
                 contacts += 1
-                failures.append(f"black ball ({ball.label()}) at ({ball.x_m:.1f}, "
-                                f"{ball.y_m:.1f}): contact at t={a.t_min_s:.1f} s")
+                failures.append(f"{DEFAULT_HAZARD_COLOUR} ball ({ball.label()}) at "
+                                f"({ball.x_m:.1f}, {ball.y_m:.1f}): contact at "
+                                f"t={a.t_min_s:.1f} s")
             else:
                 near_misses += 1
 

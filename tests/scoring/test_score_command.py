@@ -53,10 +53,13 @@ def test_task_option_and_mission_file(tmp_path: Path, capsys: pytest.CaptureFixt
                                       ) -> None:
     folder = write_folder(tmp_path / "run")
     mission = str(ROOT / "missions" / "task3_rescue.yaml")
-    # Scored as Task 3 against the rescue mission: no yellow ball, the time is short.
-    assert main(["score", str(folder), "--task", "task3", "--mission", mission]) == 0
+    # Scored as Task 3 against the rescue mission: no yellow ball, the time is short, so
+    # the task's rules pass; but the 5 s run swept none of the mission's area.
+    assert main(["score", str(folder), "--task", "task3", "--mission", mission]) == 1
     out = capsys.readouterr().out
-    assert "(task3): PASSED" in out and "time_limit_s" in out
+    assert "(task3): FAILED" in out and "time_limit_s" in out and "yellow_circled" in out
+    assert out.count("  failed: ") == 1
+    assert "  failed: sweep of S1, S2: covered 0.0% of its area" in out
 
 
 def _one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:

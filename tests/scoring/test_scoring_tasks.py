@@ -24,6 +24,7 @@ from missionkit.scoring import (
     load_run,
     record_from_run,
     score_run,
+    score_task1,
     score_task2,
     score_task3,
 )
@@ -101,11 +102,16 @@ def test_task3_in_memory_gives_the_same_score(task3: tuple[SimRun, Path, Mission
     assert from_disk.state == in_memory.state
     _same(score_run(from_disk, mission), score_run(in_memory, mission))
     # No mission: the task comes from the run's name, the colours are the defaults, and
-    # there is no time limit to know.
-    bare, full = score_run(from_disk), score_run(from_disk, mission)
+    # there is no time limit to know; nor are the mission's own checks made.
+    bare, full = score_run(from_disk), score_task3(from_disk, mission)
     assert bare.figures.pop("time_limit_s") == math.inf
     assert full.figures.pop("time_limit_s") == 1200.0
-    _same(bare, full)
+    untimed = tuple(r for r in full.failures if "over the time limit" not in r)
+    _same(bare, dataclasses.replace(full, passed=not untimed, failures=untimed))
+    checked = score_run(from_disk, mission)
+    assert checked.failures[: len(full.failures)] == full.failures
+    assert {"coverage", "clearance_black_min_m", "targets_yellow_circled"} <= set(
+        checked.figures)
 
 
 def test_task3_track_moved_away_fails_not_circled(
@@ -113,11 +119,18 @@ def test_task3_track_moved_away_fails_not_circled(
 ) -> None:
     _, folder, mission = task3
     _shift_csv(folder, tmp_path / "moved", 200.0, 0.0)
-    score = score_run(load_run(tmp_path / "moved"), mission)
+    moved = load_run(tmp_path / "moved")
+    score = score_task3(moved, mission)
     assert not score.passed and score.figures["yellow_circled"] == 0
-    assert len(score.failures) == 2
-    for ident, reason in zip((1, 2), score.failures, strict=True):
-        assert reason.startswith(f"yellow ball (id {ident})") and "not circled" in reason
+    circles = [r for r in score.failures if "not circled" in r]
+    assert len(circles) == 2
+    for ident, reason in zip((1, 2), circles, strict=True):
+        assert reason.startswith(f"yellow ball (id {ident})")
+    # The mission's checks say so too, and that the track left the geofence.
+    checked = score_run(moved, mission)
+    assert checked.figures["targets_yellow_circled"] == 0
+    assert checked.figures["geofence_exits"] >= 1
+    assert any(r.startswith("geofence: left it at t=") for r in checked.failures)
 
 
 def test_task3_black_contact_and_near_miss(task3: tuple[SimRun, Path, Mission]) -> None:
@@ -263,7 +276,9 @@ def test_task1_all_waypoints_in_order(task1: tuple[SimRun, Path, Mission]) -> No
     assert f["corner_overshoot_m"] == summary["corner_overshoot_m"]
     assert 0.0 <= f["worst_waypoint_distance_m"] <= 5.0
     _same(score, score_run(record_from_run(run), mission))
-    _same(score, score_run(load_run(folder)))  # the run's own path without the mission
+    # The run's own path without the mission: the task's figures, none of the checks.
+    _same(score_task1(load_run(folder), mission), score_run(load_run(folder)))
+    assert score.figures["time_limit_s"] == 600.0 and score.figures["geofence_exits"] == 0
 
 
 def test_task1_track_moved_misses_waypoints(task1: tuple[SimRun, Path, Mission]) -> None:
