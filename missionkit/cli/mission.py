@@ -1,15 +1,24 @@
 """`missionkit validate | graph | schema | plugins | vocabulary`: the mission language's commands.
 
 Each imports only the language and the plugin registry, so `missionkit validate` starts
-fast and never imports OpenCV, Open3D or the simulator.
+fast and never imports OpenCV, Open3D or the simulator; only `validate --vessel`
+imports the vessel model, to compute the boat's limits (:func:`boat_limits`) that the
+language then checks the mission against as plain data.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from missionkit.mission.boat import BoatLimits
+
+#: Inner-thruster commands of the turning-circle table (the outer thruster at full).
+_TURN_COMMANDS = tuple(round(0.9 - 0.1 * i, 1) for i in range(20))
 
 
 def _registry() -> Any:
@@ -18,16 +27,69 @@ def _registry() -> Any:
     return Registry.discover()
 
 
+def boat_limits(vessel_file: str) -> BoatLimits:
+    """The top speed and tightest turns of the boat a vessel file describes.
+
+    Both from the simulator's own model in calm water: the top speed is the steady
+    surge at full symmetric thrust; the turns are the steady circles with one thruster
+    at full and the other at 0.9 down to -1.0 (the tightest circle at each speed it
+    gives), the model's own turning circles. About a third of a second of simulation.
+
+    Raises:
+        VesselError: The file is missing or is not a valid vessel file.
+    """
+    from missionkit.mission.boat import BoatLimits
+    from missionkit.sim.calibration import steady_state
+    from missionkit.sim.params import load_vessel
+
+    params = load_vessel(vessel_file)
+    top = steady_state(params, 1.0, 1.0).surge_mps
+    radii: dict[float, float] = {}
+    for inner in _TURN_COMMANDS:
+        s = steady_state(params, 1.0, inner, duration_s=90.0)
+        speed, rate = math.hypot(s.surge_mps, s.sway_mps), abs(s.yaw_rate_rps)
+        if speed > 0.01 and rate > 1e-6:
+            radii[round(speed, 3)] = speed / rate
+    return BoatLimits(top, tuple(sorted(radii.items())), params.name)
+
+
+def boat_check_text(mission_file: str, vessel_file: str) -> str:
+    """The boat-limit warnings of a mission for a vessel, as `missionkit validate` prints them.
+
+    For a driver that runs a mission on a boat (``missionkit sim --vessel``): empty when
+    the mission asks nothing of the boat it cannot do (or does not validate: the
+    driver reports that itself).
+
+    Raises:
+        VesselError: The vessel file is missing or not valid.
+    """
+    from missionkit.mission.diagnostics import format_text
+    from missionkit.mission.validate import validate_file
+
+    result = validate_file(mission_file, _registry(), boat_limits(vessel_file))
+    found = [d for d in result.diagnostics if d.code in ("too-fast", "too-tight")]
+    return format_text(found, {result.path: result.lines}) if found else ""
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     from missionkit.mission.diagnostics import format_github, format_json, format_text
     from missionkit.mission.validate import validate_file
 
+    limits = None
+    if args.vessel is not None:
+        from missionkit.sim.params import VesselError
+
+        try:
+            limits = boat_limits(args.vessel)
+        except VesselError as exc:
+            print(f"missionkit validate: {exc}", file=sys.stderr)
+            return 2
     registry = _registry()
     all_diags = []
     sources: dict[str, list[str]] = {}
     failed = False
     for path in args.files:
-        result = validate_file(path, registry)
+        result = validate_file(path, registry, limits)
         all_diags.extend(result.diagnostics)
         sources[result.path] = result.lines
         errors = sum(d.severity == "error" for d in result.diagnostics)
@@ -143,6 +205,9 @@ def register(sub: Any) -> None:
     p.add_argument("--format", choices=("text", "json", "github"), default="text")
     p.add_argument("--strict", action="store_true", help="warnings fail too")
     p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
+    p.add_argument("--vessel", metavar="VESSEL.yaml", default=None,
+                   help="also warn of speeds above this boat's top speed and circles tighter "
+                   "than it turns (from its vessel model)")
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("graph", help="print a mission's state machine (Mermaid or DOT)")

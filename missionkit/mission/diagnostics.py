@@ -4,6 +4,12 @@ The validator never stops at the first problem and never lets a Python traceback
 reach the user: each finding is a :class:`Diagnostic` with a code from
 :data:`CODES`, formatted for people (``text``), machines (``json``) or GitHub
 Actions annotations (``github``).
+
+Findings come in position order, except that a follow-on comes right after its
+cause: a finding may name a ``topic`` (``state:finished``: what a misspelled
+``finsihed`` surely meant) and another may say it follows from one (``after``: the
+state `finished` that no transition reaches), and :meth:`Report.sorted` puts the
+second under the first wherever it stands in the file.
 """
 
 from __future__ import annotations
@@ -56,6 +62,7 @@ CODES: dict[str, str] = {
     "bad-initial": "an initial state that is not a child of its parent",
     "unreachable-state": "a state that no transition can ever reach",
     "dead-end": "a state that is not final but has no way out",
+    "missing-action": "a leaf state (no child states) without an `action`",
     # actions and plugins
     "bad-action": "an action that is neither a plugin nor sequence/selector/parallel",
     "unknown-plugin": "an action plugin that is not installed",
@@ -69,6 +76,9 @@ CODES: dict[str, str] = {
     "unknown-function": "a function in a trigger that the vocabulary does not define",
     "bad-argument": "a function argument of the wrong kind or count",
     "type-mismatch": "operands that cannot be combined (a yes/no compared with a length)",
+    # the boat (`missionkit validate --vessel`)
+    "too-fast": "a speed above the boat's top speed",
+    "too-tight": "a circle tighter than the boat can turn at its speed",
 }
 
 
@@ -92,6 +102,9 @@ class Diagnostic:
         code: A key of :data:`CODES`.
         message: What is wrong, in the user's terms.
         hint: A did-you-mean or a way to fix it, if there is one.
+        topic: What this finding may cause others about (``state:finished``,
+            ``param:cruise``), or empty.
+        after: The topic of the finding this one follows from, or empty.
     """
 
     path: str
@@ -101,6 +114,8 @@ class Diagnostic:
     code: str
     message: str
     hint: str = ""
+    topic: str = ""
+    after: str = ""
 
     def __post_init__(self) -> None:
         if self.code not in CODES:
@@ -125,39 +140,72 @@ class Report:
         *,
         severity: Severity = "error",
         hint: str = "",
+        topic: str = "",
+        after: str = "",
     ) -> None:
         line, col = (pos.line, pos.col) if pos is not None else (0, 0)
         self.diagnostics.append(
-            Diagnostic(self.path, line, col, severity, code, message, hint)
+            Diagnostic(self.path, line, col, severity, code, message, hint, topic, after)
         )
 
-    def error(self, pos: Position | None, code: str, message: str, hint: str = "") -> None:
-        self.add(pos, code, message, hint=hint)
+    def error(self, pos: Position | None, code: str, message: str, hint: str = "", *,
+              topic: str = "", after: str = "") -> None:
+        self.add(pos, code, message, hint=hint, topic=topic, after=after)
 
-    def warning(self, pos: Position | None, code: str, message: str, hint: str = "") -> None:
-        self.add(pos, code, message, severity="warning", hint=hint)
+    def warning(self, pos: Position | None, code: str, message: str, hint: str = "", *,
+                topic: str = "", after: str = "") -> None:
+        self.add(pos, code, message, severity="warning", hint=hint, topic=topic, after=after)
 
     @property
     def has_errors(self) -> bool:
         return any(d.severity == "error" for d in self.diagnostics)
 
     def sorted(self) -> list[Diagnostic]:
+        """Every finding once, in position order, each follow-on right after its cause.
+
+        A finding whose ``after`` is the ``topic`` of another (the first in position
+        order) is listed straight after that one, however far apart they are in the
+        file; the rest keep their position order.
+        """
         # Dedupe: one mistake reached through two paths is reported once.
         unique: dict[tuple[int, int, str], Diagnostic] = {}
         for d in self.diagnostics:
             unique.setdefault((d.line, d.col, d.code), d)
-        return sorted(unique.values(), key=Diagnostic.sort_key)
+        ordered = sorted(unique.values(), key=Diagnostic.sort_key)
+        causes: dict[str, Diagnostic] = {}
+        for d in ordered:
+            if d.topic:
+                causes.setdefault(d.topic, d)
+        followers: dict[int, list[Diagnostic]] = {}
+        roots = []
+        for d in ordered:
+            cause = causes.get(d.after) if d.after else None
+            if cause is not None and cause is not d and not cause.after:
+                followers.setdefault(id(cause), []).append(d)
+            else:
+                roots.append(d)
+        out = []
+        for d in roots:
+            out.append(d)
+            out.extend(followers.get(id(d), ()))
+        return out
+
+
+def closest(word: str, choices: Iterable[str]) -> str | None:
+    """The choice ``word`` is most likely a misspelling of, or None."""
+    options = list(choices)
+    folded = {_fold(c): c for c in options}
+    if _fold(word) in folded and folded[_fold(word)] != word:
+        return folded[_fold(word)]
+    cutoff = 0.5 if len(word) <= 3 else 0.6
+    close = difflib.get_close_matches(word, options, n=1, cutoff=cutoff)
+    return close[0] if close else None
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
     """A ``did you mean `x`?`` hint for a misspelled name, or an empty string."""
-    options = list(choices)
-    folded = {_fold(c): c for c in options}
-    if _fold(word) in folded and folded[_fold(word)] != word:
-        return f"did you mean `{folded[_fold(word)]}`?"
-    cutoff = 0.5 if len(word) <= 3 else 0.6
-    close = difflib.get_close_matches(word, options, n=1, cutoff=cutoff)
-    return f"did you mean `{close[0]}`?" if close else ""
+    found = closest(word, choices)
+    return f"did you mean `{found}`?" if found is not None else ""
 
 
 def _fold(word: str) -> str:

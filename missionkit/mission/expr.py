@@ -23,7 +23,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from .diagnostics import did_you_mean
+from .diagnostics import closest, did_you_mean
 from .units import DIMENSION_WORDS, UNITS, QuantityError, parse_quantity, unit_hint
 from .vocabulary import COLOURS, FUNCTIONS, NAMES, STATUSES
 
@@ -31,14 +31,20 @@ MAX_LENGTH = 500
 
 
 class ExprError(Exception):
-    """A problem in an expression; ``col`` is 1-based within the expression text."""
+    """A problem in an expression; ``col`` is 1-based within the expression text.
 
-    def __init__(self, code: str, message: str, col: int, hint: str = "") -> None:
+    ``topic`` is the diagnostic topic the problem may cause others about (a misspelled
+    ``$name`` leaves the param it meant unused), or empty.
+    """
+
+    def __init__(self, code: str, message: str, col: int, hint: str = "",
+                 topic: str = "") -> None:
         super().__init__(message)
         self.code = code
         self.message = message
         self.col = col
         self.hint = hint
+        self.topic = topic
 
 
 class TriggerContext(Protocol):
@@ -324,11 +330,13 @@ class _Parser:
 
     def _param(self, name: str, col: int) -> Any:
         if name not in self.params:
+            meant = closest(name, self.params)
             raise ExprError(
                 "undefined-param",
                 f"param `${name}` is not declared in `params`",
                 col,
                 did_you_mean(name, self.params),
+                f"param:{meant}" if meant is not None else "",
             )
         self.params_used.add(name)
         return self.params[name]

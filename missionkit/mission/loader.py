@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 
 from .diagnostics import Position, Report
+from .yamlhints import syntax_hint
 
 MAX_BYTES = 1 << 20
 MAX_NODES = 100_000
@@ -206,10 +207,12 @@ def parse_yaml(text: str, report: Report, smap: SourceMap) -> Any:
             mark = exc.context_mark  # an error at the end of file: point where it began
         mark = mark or exc.context_mark
         problem = exc.problem or exc.context or "malformed YAML"
+        hint = syntax_hint(exc, smap.lines)
         if exc.context and exc.problem and "expected a single document" in exc.context:
             problem = "a mission file holds one YAML document, found another `---`"
+            hint = "remove the second `---` and what follows it, or split the file"
         report.error(_clamped(mark, smap.lines) if mark else None, "yaml-syntax",
-                     f"YAML: {problem}")
+                     f"YAML: {problem}", hint)
         return None
     except yaml.YAMLError as exc:
         report.error(None, "yaml-syntax", f"YAML: {str(exc).splitlines()[0]}")

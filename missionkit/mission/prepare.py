@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from .diagnostics import Report, did_you_mean
+from .diagnostics import Report, closest, did_you_mean
 from .loader import PathKey, SourceMap
 
 _REF = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)$")
@@ -36,11 +36,13 @@ class Prepared:
         params: Declared params by name.
         used: Params referenced somewhere.
         points: Local positions found in states, with their paths.
+        broken: ``params`` itself is unreadable (every reference then follows from it).
     """
 
     params: dict[str, Any] = field(default_factory=dict)
     used: set[str] = field(default_factory=set)
     points: list[tuple[PathKey, float, float]] = field(default_factory=list)
+    broken: bool = False
 
 
 def read_params(data: dict[str, Any], smap: SourceMap, report: Report) -> dict[str, Any]:
@@ -53,6 +55,7 @@ def read_params(data: dict[str, Any], smap: SourceMap, report: Report) -> dict[s
             smap.value(("params",)),
             "wrong-type",
             "`params` must be a mapping of names to values",
+            topic="params",
         )
         return {}
     out = {}
@@ -90,11 +93,14 @@ def substitute(data: Any, prep: Prepared, smap: SourceMap, report: Report, path:
         if m:
             name = m.group(1)
             if name not in prep.params:
+                meant = closest(name, prep.params)
                 report.error(
                     smap.value(path),
                     "undefined-param",
                     f"param `${name}` is not declared in `params`",
                     did_you_mean(name, prep.params),
+                    topic=f"param:{meant}" if meant is not None else "",
+                    after="params" if prep.broken else "",
                 )
                 return Undefined(data)
             prep.used.add(name)

@@ -12,7 +12,7 @@ from typing import Any
 
 from .actions import compile_action
 from .catalog import Catalog, CheckContext
-from .diagnostics import Position, Report, did_you_mean
+from .diagnostics import Position, Report, closest, did_you_mean
 from .expr import ExprError, compile_trigger
 from .loader import PathKey, SourceMap
 from .model import State, StateFields, Transition, TransitionSpec
@@ -114,6 +114,15 @@ def build_states(
                 "bad-value",
                 f"state `{name}` has an empty `states`; remove it or declare child states",
             )
+        elif not kids and fields.action is None:
+            # The engine would tick nothing and send zero thrust: say so, not silently.
+            report.error(
+                smap.key(path),
+                "missing-action",
+                f"state `{name}` has no `action` (and no child states to act)",
+                "give it one: `action: stop` for zero thrust, `action: hold` to keep "
+                "station, or a plugin of `missionkit plugins`",
+            )
         states[name] = State(
             name=name,
             description=fields.description,
@@ -196,6 +205,7 @@ def build_transitions(
                     exc.code,
                     f"trigger `{spec.when}`: {exc.message}",
                     exc.hint,
+                    topic=exc.topic,
                 )
                 ok = False
         if ok and all(s in states for s in sources) and spec.to in states:
@@ -215,8 +225,15 @@ def build_transitions(
 def _known_state(name: str, declared: set[str], pos: Position | None, report: Report) -> bool:
     if name in declared:
         return True
-    report.error(pos, "unknown-state", f"no state named `{name}`", did_you_mean(name, declared))
+    report.error(pos, "unknown-state", f"no state named `{name}`", did_you_mean(name, declared),
+                 topic=state_topic(closest(name, declared)))
     return False
+
+
+def state_topic(name: str | None) -> str:
+    """The topic of findings about state ``name`` (empty for None): a misspelled name
+    that surely meant it is the cause of that state being unreachable, or a dead end."""
+    return f"state:{name}" if name else ""
 
 
 def _expr_position(smap: SourceMap, path: PathKey, col: int) -> Position | None:
@@ -295,6 +312,7 @@ def check_reachability(
                 smap.key(state.path),
                 "unreachable-state",
                 f"state `{name}` can never be entered: no transition leads to it",
+                after=state_topic(name),
             )
     for name, state in states.items():
         if state.children or state.final or name not in reached:
@@ -306,6 +324,7 @@ def check_reachability(
                 "dead-end",
                 f"state `{name}` is not `final: true` but has no transition out",
                 "add a transition, or mark it `final: true`",
+                after=state_topic(name),
             )
 
 

@@ -12,7 +12,7 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from .diagnostics import Report, did_you_mean
+from .diagnostics import Report, closest, did_you_mean
 from .loader import PathKey, SourceMap
 from .prepare import Undefined
 
@@ -78,17 +78,23 @@ def _report_error(
     name = _name(rel, what)
     if etype == "extra_forbidden":
         allowed = _fields_at(model, rel[:-1])
+        meant = closest(name, allowed)
         hint = did_you_mean(name, allowed) or (
             "allowed: " + ", ".join(sorted(allowed)) if allowed else ""
         )
-        report.error(smap.key(path), "unknown-key", f"unknown key `{name}`{where}", hint)
+        # A misspelled key leaves the key it stands for missing: that follows from it.
+        topic = _key_topic(path[:-1], meant) if meant is not None else ""
+        report.error(smap.key(path), "unknown-key", f"unknown key `{name}`{where}", hint,
+                     topic=topic)
         return
     if etype == "missing":
         missing = str(loc[-1])
+        mapping = path[:-1] if rel and rel[-1] == loc[-1] else path
         report.error(
-            smap.value(path[:-1] if rel and rel[-1] == loc[-1] else path),
+            smap.value(mapping),
             "missing-key",
             f"missing key `{missing}`{where}",
+            after=_key_topic(mapping, missing),
         )
         return
     if etype.startswith("mk_"):
@@ -109,6 +115,10 @@ def _report_error(
     if msg.startswith("value error, "):
         msg = msg[len("value error, "):]
     report.error(smap.value(path), "bad-value", f"`{name}`{where}: {msg}")
+
+
+def _key_topic(mapping: PathKey, key: str) -> str:
+    return "key:" + "/".join(map(str, (*mapping, key)))
 
 
 def _name(rel: PathKey, what: str) -> str:

@@ -13,13 +13,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .boat import BoatLimits, check_boat
 from .catalog import Catalog, CheckContext
-from .diagnostics import Diagnostic, Report, did_you_mean
+from .diagnostics import Diagnostic, Report, closest, did_you_mean
 from .geometry import point_in_polygon, self_intersection
 from .loader import SourceMap, parse_yaml, read_text
 from .model import LANGUAGE_VERSIONS, Mission, MissionFields, OriginSpec
 from .prepare import Prepared, Undefined, convert_positions, read_params, substitute
-from .states import build_states, build_transitions, check_reachability
+from .states import build_states, build_transitions, check_reachability, state_topic
 from .structure import validate_model
 
 
@@ -44,20 +45,31 @@ class Result:
         return not any(d.severity == "error" for d in self.diagnostics)
 
 
-def validate_file(path: str | Path, catalog: Catalog) -> Result:
-    """Validate the mission file at ``path`` against the installed plugins."""
+def validate_file(path: str | Path, catalog: Catalog, boat: BoatLimits | None = None) -> Result:
+    """Validate the mission file at ``path`` against the installed plugins.
+
+    Args:
+        path: The mission file.
+        catalog: The installed plugins.
+        boat: The boat it is to run on: speeds above its top speed and circles tighter
+            than it turns are warned of (:mod:`missionkit.mission.boat`). None: not checked.
+    """
     display = str(path)
     report = Report(display)
     text = read_text(Path(path), display, report)
     if text is None:
         return Result(display, report.sorted(), None, [])
-    return validate_text(text, catalog, display, report)
+    return validate_text(text, catalog, display, report, boat)
 
 
 def validate_text(
-    text: str, catalog: Catalog, display: str = "<mission>", report: Report | None = None
+    text: str,
+    catalog: Catalog,
+    display: str = "<mission>",
+    report: Report | None = None,
+    boat: BoatLimits | None = None,
 ) -> Result:
-    """Validate mission text (as if read from ``display``)."""
+    """Validate mission text (as if read from ``display``); ``boat`` as for validate_file."""
     report = report or Report(display)
     smap = SourceMap()
     data = parse_yaml(text, report, smap)
@@ -66,7 +78,7 @@ def validate_text(
         report.error(None, "empty", "file holds no mission (the document is empty or null)")
     elif data is not None:
         if isinstance(data, dict):
-            mission = _check(data, catalog, smap, report)
+            mission = _check(data, catalog, smap, report, boat)
         else:
             report.error(
                 smap.value(()),
@@ -80,9 +92,14 @@ def validate_text(
 
 
 def _check(
-    data: dict[str, Any], catalog: Catalog, smap: SourceMap, report: Report
+    data: dict[str, Any],
+    catalog: Catalog,
+    smap: SourceMap,
+    report: Report,
+    boat: BoatLimits | None = None,
 ) -> Mission | None:
-    prep = Prepared(params=read_params(data, smap, report))
+    prep = Prepared(params=read_params(data, smap, report),
+                    broken="params" in data and not isinstance(data["params"], dict | None))
     data = substitute(data, prep, smap, report, ())
     frame = _frame(data, smap, report)
     data = convert_positions(data, frame, prep, smap, report, ())
@@ -114,6 +131,7 @@ def _check(
                 "unknown-state",
                 f"`{key}: {name}` names no state",
                 did_you_mean(name, declared),
+                topic=state_topic(closest(name, declared)),
             )
         elif key == "initial" and name in states and states[name].parent is not None:
             report.error(
@@ -145,10 +163,13 @@ def _check(
                     "outside-geofence",
                     f"position ({x + 0.0:.1f} m N, {y + 0.0:.1f} m E) is outside the geofence",
                 )
+    if boat is not None:
+        check_boat(states, top.guidance if top is not None else None, boat, smap, report)
     for name in prep.params:
         if name not in prep.used:
             report.warning(
-                smap.key(("params", name)), "unused-param", f"param `{name}` is never used"
+                smap.key(("params", name)), "unused-param", f"param `{name}` is never used",
+                after=f"param:{name}",
             )
 
     if top is None or report.has_errors:

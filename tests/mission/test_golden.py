@@ -5,6 +5,8 @@ Every file in ``golden/`` starts with comment lines::
     # about: what mistake the file shows
     # expect: 12:7 unknown-key
     # pad-to: 1100000        (optional: the test pads a copy to this many bytes)
+    # boat: top_speed=3.45 turns=0.72:2.28,1.39:4.93   (optional: validate for this boat,
+    #                                     top speed m/s, turning circles speed:radius)
 
 The validator must report exactly the expected set of (line, col, code), errors and
 warnings alike. The files are named ``<code>-<n>.yaml`` after the main code they show.
@@ -24,6 +26,7 @@ import pytest
 
 from missionkit.engine.plugin import ActionSpec
 from missionkit.engine.registry import GROUP, Registry
+from missionkit.mission.boat import BoatLimits
 from missionkit.mission.diagnostics import CODES, Diagnostic, format_text
 from missionkit.mission.validate import Result, validate_file, validate_text
 
@@ -39,10 +42,11 @@ PROGRAMMATIC = {"plugin-unavailable", "plugin-error", "io-error"}
 FILE_LEVEL = {"io-error", "too-large", "empty", "yaml-syntax", "yaml-too-complex"}
 
 #: Codes that are warnings: a file with only these still yields a mission.
-WARNINGS = {"unused-param", "dead-end"}
+WARNINGS = {"unused-param", "dead-end", "too-fast", "too-tight"}
 
 _EXPECT = re.compile(r"^#\s*expect:\s*(\d+):(\d+)\s+([a-z-]+)\s*$")
 _PAD = re.compile(r"^#\s*pad-to:\s*(\d+)\s*$")
+_BOAT = re.compile(r"^#\s*boat:\s*top_speed=([\d.]+)\s+turns=([\d.:,]+)\s*$")
 
 REGISTRY = Registry.discover()
 
@@ -55,6 +59,7 @@ class Golden:
     expected: frozenset[tuple[int, int, str]]
     about: tuple[str, ...]
     pad_to: int = 0
+    boat: BoatLimits | None = None
 
 
 def read_golden(path: Path) -> Golden:
@@ -62,6 +67,7 @@ def read_golden(path: Path) -> Golden:
     expected: set[tuple[int, int, str]] = set()
     about: list[str] = []
     pad_to = 0
+    boat = None
     for raw in path.read_bytes().splitlines():
         line = raw.decode("latin-1")
         if not line.startswith("#"):
@@ -70,9 +76,12 @@ def read_golden(path: Path) -> Golden:
             expected.add((int(m[1]), int(m[2]), m[3]))
         elif m := _PAD.match(line):
             pad_to = int(m[1])
+        elif m := _BOAT.match(line):
+            turns = tuple(tuple(map(float, pair.split(":"))) for pair in m[2].split(","))
+            boat = BoatLimits(float(m[1]), turns, "the test boat")  # type: ignore[arg-type]
         elif line.startswith("# about:"):
             about.append(line[len("# about:") :].strip())
-    return Golden(path, frozenset(expected), tuple(about), pad_to)
+    return Golden(path, frozenset(expected), tuple(about), pad_to, boat)
 
 
 CORPUS = [read_golden(p) for p in sorted(GOLDEN.glob("*.yaml"))]
@@ -92,7 +101,7 @@ def materialise(golden: Golden, tmp_path: Path) -> Path:
 
 
 def run(golden: Golden, tmp_path: Path) -> Result:
-    return validate_file(materialise(golden, tmp_path), REGISTRY)
+    return validate_file(materialise(golden, tmp_path), REGISTRY, golden.boat)
 
 
 def triples(diags: list[Diagnostic]) -> set[tuple[int, int, str]]:
@@ -328,3 +337,35 @@ def test_cli_valid_missions_and_usage_error() -> None:
     assert usage.returncode == 2
     assert "usage:" in usage.stderr
     assert _cli("validate").returncode == 2
+
+
+#: (file, codes in the order they must be listed): a follow-on comes right after its
+#: cause even when it stands earlier in the file.
+ORDER = [
+    ("unknown-state-1", ["unknown-state", "unreachable-state"]),  # 61:24 before 54:3
+    ("undefined-param-1", ["undefined-param", "unused-param"]),  # 26:10 before 18:3
+    ("undefined-param-2", ["undefined-param", "unused-param"]),  # in a trigger
+    ("unknown-key-1", ["unknown-key", "missing-key"]),  # the same position
+    ("unknown-key-4", ["unknown-key", "missing-key"]),  # 62:6 before 62:5
+    ("unknown-state-3", ["unknown-state", "unreachable-state"]),  # already in file order
+    ("wrong-type-7", ["wrong-type", "undefined-param"]),
+]
+
+
+@pytest.mark.parametrize(("stem", "codes"), ORDER, ids=[o[0] for o in ORDER])
+def test_the_cause_comes_first(stem: str, codes: list[str]) -> None:
+    result = validate_file(GOLDEN / f"{stem}.yaml", REGISTRY)
+    assert [d.code for d in result.diagnostics] == codes
+    text = _cli("validate", str(GOLDEN / f"{stem}.yaml")).stdout
+    shown = re.findall(r"^\S+:\d+:\d+: \w+ \[([a-z-]+)\]", text, re.MULTILINE)
+    assert shown == codes
+
+
+def test_a_follow_on_without_its_cause_keeps_its_place() -> None:
+    from missionkit.mission.diagnostics import Report
+
+    report = Report("m.yaml")
+    report.warning(None, "unused-param", "param `a` is never used", after="param:a")
+    report.error(None, "undefined-param", "`$b`", topic="param:b")
+    report.warning(None, "dead-end", "state `x`", after="state:x")
+    assert [d.code for d in report.sorted()] == ["dead-end", "undefined-param", "unused-param"]
