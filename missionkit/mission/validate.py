@@ -3,8 +3,11 @@
 The pipeline: read bytes -> YAML with positions -> params -> `$name` substitution
 -> lat/lon to the local frame -> top-level keys -> states (recursively, with
 their actions and plugin params) -> transitions (triggers compiled) -> geofence
-and reachability. Each stage reports what it finds and the later stages go on
-with whatever is still sound, so one mistake does not hide the others.
+and reachability -> the boat's limits, when a boat is given
+(:mod:`missionkit.mission.boat`). Each stage reports what it finds and the later
+stages go on with whatever is still sound, so one mistake does not hide the others;
+the findings come in position order with each follow-on right after its cause
+(:meth:`~missionkit.mission.diagnostics.Report.sorted`).
 """
 
 from __future__ import annotations

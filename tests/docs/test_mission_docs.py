@@ -89,3 +89,19 @@ def test_every_plugin_param_is_in_the_plugin_guide() -> None:
         for name in spec.params.model_fields:
             assert f"| `{name}` |" in text
 
+
+
+def test_the_vessel_example_prints_what_the_guide_shows(tmp_path: Path) -> None:
+    text = GUIDE.read_text(encoding="utf-8")
+    (mission,) = [b for b in yaml_blocks(GUIDE) if "mission: fast\n" in b]
+    (tmp_path / "fast.yaml").write_text(mission, encoding="utf-8")
+    command = "$ missionkit validate --vessel vessels/iivc_catamaran.yaml fast.yaml\n"
+    start = text.index(command) + len(command)
+    shown = text[start:text.index("```", start)]
+    out = subprocess.run(
+        [sys.executable, "-m", "missionkit", "validate", "--vessel",
+         str(ROOT / "vessels" / "iivc_catamaran.yaml"), "fast.yaml"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == shown
