@@ -166,10 +166,11 @@ class Orbit(_TargetLegs):
             inner = plan_distance_m(clearance, target.sigma_m) + 0.1
             radius = max(radius, inner + 0.3)
         centre = (target.x_m, target.y_m)
-        # Zones the circle would cut (their own groups with them): fly round them too.
+        # Zones the circle would cut or pass within a metre of (a boat in wind tracks a
+        # small circle a metre or two wide), with their groups: fly round them too.
         zones = self.world.keep_clear_zones(target.id)
         cut = [g for g in group_zones(zones) if any(
-            math.dist(z.centre, centre) < radius + z.radius_m + 0.3 for z in g)]
+            math.dist(z.centre, centre) < radius + z.radius_m + 1.0 for z in g)]
         if cut:
             own = Zone(frozenset((target.id,)), centre, radius)
             around = enclosing_zone([own, *(z for g in cut for z in g)])

@@ -40,4 +40,6 @@ objects:                  # what perception would find; positions in the local f
   - {id: 1, colour: yellow, x_m: 55.0, y_m: -18.0}   # west of the first lane
   - {id: 2, colour: yellow, x_m: 72.0, y_m: 9.0}     # between lanes 3 and 4
   - {id: 3, colour: black, x_m: 45.0, y_m: -5.0}     # on lane 2
-  - {id: 4, colour: black, x_m: 80.0, y_m: 12.0}     # near the second yellow ball
+  - {id: 4, colour: black, x_m: 81.0, y_m: 12.5}     # near the second yellow ball: 9.6 m,
+                                                      # past its 4 m orbit + 3 m clearance + 2 m
+                                                      # (the layout generator's orbit_margin_m)

@@ -15,9 +15,13 @@ send and at where the boat is going, and changes the command when it must:
 - **limit**: while the boat closes faster than ``s_max``, or would with its command, the
   thrust that drives it toward the object (ahead when the bow points at it, astern when
   the stern does) is cut to what holds ``s_max``, down to braking; the turn is kept, so
-  the plan's steering goes on.
-- **escape**: inside the margin, or drifting in beam-on where thrust cannot brake, the
-  guard drives straight away from the object (ahead or astern, whichever is nearer) and
+  the plan's steering goes on. Within :data:`FOLLOW_BAND_M` of the kept distance, when
+  guidance heads into the zone, the guard goes round its edge instead (on the side
+  nearer where guidance heads, :data:`FOLLOW_AT_M` outside the kept distance, wind or
+  not) until guidance heads out again: the boat slides round, it does not stop.
+- **escape**: more than :data:`ESCAPE_DEPTH_M` inside the kept distance, inside it and
+  still closing, or drifting in beam-on where thrust cannot brake, the guard drives
+  straight away from the object (ahead or astern, whichever is nearer) and
   turns the boat's axis along the way out.
 - **breach**: still inside the clearance itself after ``breach_after_s`` of escaping (a
   current stronger than the thrusters): said once, the escape goes on.
@@ -45,6 +49,15 @@ from missionkit.sim.params import VesselParams
 __all__ = ["CommandGuard", "GuardEvent", "GuardLimits"]
 
 Command = CtrlCommand | DiffCommand
+#: Deeper than this inside the kept distance the guard drives the boat out; at the edge
+#: it only stops the way in.
+ESCAPE_DEPTH_M = 0.3
+#: Nearer the kept distance than this, a boat guidance steers into a zone goes round it.
+FOLLOW_BAND_M = 1.0
+#: Going round a zone, the boat keeps this far outside the kept distance ...
+FOLLOW_AT_M = 0.4
+#: ... at this speed.
+FOLLOW_SPEED_MPS = 0.6
 GuardMode = Literal["pass", "limit", "escape", "breach"]
 
 
@@ -154,23 +167,41 @@ class CommandGuard:
         """What the guard is doing now (empty while it passes the commands on)."""
         return self.events[-1].text if self.events and self.mode != "pass" else ""
 
-    def filter(self, command: Command, nav: NavState, world: WorldModel, t_s: float) -> Command:
-        """The command to send instead of ``command`` (``command`` itself if it is safe)."""
+    def filter(self, command: Command, nav: NavState, world: WorldModel, t_s: float,
+               desired_rad: float | None = None) -> Command:
+        """The command to send instead of ``command`` (``command`` itself if it is safe).
+
+        ``desired_rad`` is where guidance wants to head. Near a zone that guidance heads
+        into, the guard goes round the zone's edge on the side nearer that heading until
+        guidance heads out again, so the boat slides round instead of stopping at it.
+        """
         if not self.rules:
             return command
         zones = self._zones(nav, world)
         if not zones:
             return self._set(t_s, "pass", None, command)
         speed, turn = _split(command)
+        # Inside the kept distance: out, unless the plan's own command takes it out.
+        inside = [z for z in zones if z.margin_m < -ESCAPE_DEPTH_M or (
+            z.margin_m <= 0.0 and z.closing_mps > 0.05)]
+        if inside:
+            z = min(inside, key=lambda q: q.margin_m)
+            if self._moves_out(z, speed, nav):
+                return self._set(t_s, "escape", z, command)
+            return self._escape(t_s, z, command, nav)
+        self._escape_since = None
+        # Near a zone guidance heads into (or drifting in beam-on): round its edge.
+        heading = desired_rad if desired_rad is not None else _motion_rad(speed, nav)
+        near = [z for z in zones if z.margin_m < FOLLOW_BAND_M and (
+            (heading is not None and _into(z, heading))
+            or (z.closing_mps > z.allowed_mps and abs(z.bow_toward) < 0.3))]
+        if near:
+            z = min(near, key=lambda q: q.margin_m)
+            return self._set(t_s, "limit", z, self._round_edge(z, command, nav, heading))
+        # Farther off: cut the thrust toward a zone to what still stops in time.
         lo, hi = -1.0, 1.0
         worst: _Zone | None = None
-        escape: _Zone | None = None
         for z in zones:
-            if z.margin_m <= 0.0 or (z.closing_mps > z.allowed_mps
-                                     and abs(z.bow_toward) < 0.3):
-                if escape is None or z.margin_m < escape.margin_m:
-                    escape = z
-                continue
             if z.bow_toward > 0.3:  # ahead drives toward it
                 cap = self._cap(z)
                 if cap < hi:
@@ -179,14 +210,30 @@ class CommandGuard:
                 cap = self._cap(z)
                 if -cap > lo:
                     lo, worst = -cap, z
-        if escape is None and lo > hi:
-            escape = min(zones, key=lambda z: z.margin_m)
-        if escape is not None:
-            return self._escape(t_s, escape, command, nav)
-        self._escape_since = None
         if worst is None or lo <= speed <= hi:
             return self._set(t_s, "pass", None, command)
-        return self._set(t_s, "limit", worst, _join(command, min(hi, max(lo, speed)), turn))
+        return self._set(t_s, "limit", worst, _join(command, max(lo, min(hi, speed)), turn))
+
+    def _round_edge(self, z: _Zone, command: Command, nav: NavState,
+                    heading: float | None) -> Command:
+        """Along the zone's edge, a little outside the kept distance, on the side
+        nearer ``heading``: the tangent, turned out when too near, in when too far."""
+        ax, ay = z.away
+        away = math.atan2(ay, ax)
+        ref = heading if heading is not None else nav.heading_rad
+        sides = (wrap_pi(away + 0.5 * math.pi), wrap_pi(away - 0.5 * math.pi))
+        tangent = min(sides, key=lambda h: abs(wrap_pi(h - ref)))
+        radial = max(-1.0, min(1.0, 0.8 * (FOLLOW_AT_M - z.margin_m)))  # > 0: out
+        hx = math.cos(tangent) + radial * ax
+        hy = math.sin(tangent) + radial * ay
+        target = math.atan2(hy, hx)
+        err = wrap_pi(target - nav.heading_rad)
+        if abs(err) > math.radians(70.0):
+            # Turn on the spot first, holding off the creep ahead toward the zone.
+            surge = nav.sog_mps * math.cos(nav.course_rad - nav.heading_rad)
+            return _join(command, max(-0.3, min(0.3, -surge)), max(-0.6, min(0.6, err)))
+        ahead = self.limits.speed_table.command_for(FOLLOW_SPEED_MPS)
+        return _join(command, ahead, max(-0.7, min(0.7, 1.2 * err)))
 
     # -- internals ---------------------------------------------------------------------
 
@@ -222,6 +269,15 @@ class CommandGuard:
         along = z.allowed_mps / max(abs(z.bow_toward), 1e-3)
         return self.limits.speed_table.command_for(along)
 
+    @staticmethod
+    def _moves_out(z: _Zone, speed: float, nav: NavState) -> bool:
+        """The command drives the boat out of the zone (ahead or astern, well away from
+        the object) and the sea is not pushing it in."""
+        if abs(speed) < 0.2 or z.closing_mps > 0.05:
+            return False
+        heading = nav.heading_rad if speed > 0.0 else nav.heading_rad + math.pi
+        return math.cos(heading - math.atan2(z.away[1], z.away[0])) > 0.5
+
     def _escape(self, t_s: float, z: _Zone, command: Command, nav: NavState) -> Command:
         """Away from the object: along the boat's axis (ahead or astern, whichever points
         away) while that moves it away, turning the axis onto the way out with what
@@ -234,7 +290,10 @@ class CommandGuard:
         err = wrap_pi(target - nav.heading_rad)
         lim = self.limits
         if abs(along) >= 0.35:
-            thrust = lim.escape_command * (1.0 if along > 0.0 else -1.0)
+            # Harder the deeper in and the faster it is pushed in (astern is weak).
+            push = lim.escape_command + 0.5 * max(0.0, z.closing_mps) + 0.5 * max(
+                0.0, -z.margin_m)
+            thrust = min(1.0, push) * (1.0 if along > 0.0 else -1.0)
             room = 1.0 - abs(thrust)
             turn = max(-room, min(room, 1.2 * err))
         else:
@@ -289,6 +348,18 @@ class CommandGuard:
 
 
 _SEVERITY = {"pass": 0, "limit": 1, "escape": 2, "breach": 3}
+
+
+def _into(z: _Zone, heading_rad: float) -> bool:
+    """The heading points into the zone (more than 80 deg off the way out)."""
+    return math.cos(heading_rad - math.atan2(z.away[1], z.away[0])) < -0.17
+
+
+def _motion_rad(speed: float, nav: NavState) -> float | None:
+    """Where the command drives the boat: ahead, astern, or nowhere."""
+    if abs(speed) < 0.05:
+        return None
+    return nav.heading_rad if speed > 0.0 else wrap_pi(nav.heading_rad + math.pi)
 
 
 def _split(command: Command) -> tuple[float, float]:

@@ -72,9 +72,10 @@ class SafetyLayer:
         return self.keep_clear.apply(request, world)
 
     def filter_command(self, command: CtrlCommand | DiffCommand, nav: NavState,
-                       world: WorldModel, t_s: float) -> CtrlCommand | DiffCommand:
+                       world: WorldModel, t_s: float,
+                       desired_rad: float | None = None) -> CtrlCommand | DiffCommand:
         """The command to send: the autopilot's, unless the guard must change it."""
-        return self.guard.filter(command, nav, world, t_s)
+        return self.guard.filter(command, nav, world, t_s, desired_rad)
 
 
 def nearest_inside(point: XY, polygon: Sequence[XY], margin_m: float) -> XY:

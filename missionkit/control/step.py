@@ -233,7 +233,7 @@ class ControlStep:
         out = self.autopilot.step(nav, request, dt_s, progress)
         guard = self.safety.guard
         n_events = len(guard.events)
-        command = self.safety.filter_command(out.command, nav, world, t_s)
+        command = self.safety.filter_command(out.command, nav, world, t_s, out.desired_rad)
         engine.feedback(out)
         return StepResult(t_s, nav, engine.state, tick.request, request, out, command,
                           self._changes(), tick.fired, tick.fault, self._override_reason,

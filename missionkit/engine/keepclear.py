@@ -156,8 +156,11 @@ class KeepClear:
 
     def _pushed_in(self, det: _Detour, boat: XY, world: WorldModel) -> bool:
         """The boat is inside the zone its detour goes round (wind, current, a wide
-        turn), and the detour is not already the way out; judged at most every second."""
-        return (det.exit_of is None and world.t_s - det.planned_t_s >= 1.0
+        turn): judged at most every second, or every :attr:`replan_s` when the detour
+        is already a way out (from where the boat was then; the sea may have carried it
+        round the object since)."""
+        wait = self.replan_s if det.exit_of is not None else 1.0
+        return (world.t_s - det.planned_t_s >= wait
                 and math.dist(boat, det.zone.centre) < det.zone.radius_m)
 
     def _new_on_the_way(self, det: _Detour, boat: XY, world: WorldModel) -> bool:

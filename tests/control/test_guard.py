@@ -70,14 +70,34 @@ def test_inside_the_kept_distance_it_backs_away_the_short_way() -> None:
     assert isinstance(out, CtrlCommand) and out.speed > 0.0
 
 
-def test_a_pivot_drifting_beam_on_into_it_escapes_with_diff_commands() -> None:
+def test_a_pivot_drifting_beam_on_into_it_is_taken_over_with_diff_commands() -> None:
     guard = CommandGuard(RULES)
     keep = keep_distance_m(3.0, 0.1)
     pivot = DiffCommand(0.6, -0.6)
-    # beam-on (heading north, ball to the east), drifting east onto it at 0.6 m/s
+    # beam-on (heading north, ball to the east), drifting east onto it at 0.6 m/s:
+    # near the edge the guard goes round it (its own command), deep in it drives out
     out = guard.filter(pivot, nav(0.0, -(keep + 0.3), 0.0, 0.6, 90.0), world(), 0.0)
     assert isinstance(out, DiffCommand) and out != pivot
-    assert guard.mode == "escape"
+    assert guard.mode == "limit" and "speed limited" in guard.text
+    out = guard.filter(pivot, nav(0.0, -(keep - 0.5), 0.0, 0.6, 90.0), world(), 0.1)
+    assert isinstance(out, DiffCommand) and guard.mode == "escape"
+
+
+def test_heading_into_a_zone_at_its_edge_the_boat_goes_round_it() -> None:
+    guard = CommandGuard(RULES)
+    keep = keep_distance_m(3.0, 0.1)
+    # at the edge, south of the ball, bow 40 deg to starboard of it, guidance wanting
+    # 20 deg (into the zone)
+    here = nav(-(keep + 0.3), 0.0, 40.0, 0.6)
+    out = guard.filter(CtrlCommand(0.7, -0.3), here, world(), 0.0,
+                       desired_rad=math.radians(20.0))
+    assert isinstance(out, CtrlCommand) and out.speed > 0.0  # it keeps moving ...
+    assert out.turn > 0.3  # ... turning along the edge on the side it faces (starboard)
+    # turned out, guidance heading out again: the plan's command passes
+    cmd = CtrlCommand(0.7, -0.2)
+    out = guard.filter(cmd, nav(-(keep + 0.3), 0.0, 180.0, 0.6), world(), 0.1,
+                       desired_rad=math.pi)
+    assert out is cmd
 
 
 def test_pushed_in_for_long_it_says_it_cannot_keep_clear_once() -> None:
