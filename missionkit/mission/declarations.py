@@ -170,15 +170,11 @@ class CirclesTargets(Declaration):
         colour: Colour of the balls it circles.
         radius_m: Radius of the circle round a ball's centre.
         points: Waypoints on the circle; None when it does not circle on waypoints.
-        victory_radius_m: How far off the circle a waypoint still counts as reached (the
-            scorer accepts a circle within this of ``radius_m``); None: the mission's
-            ``guidance.victory_radius``.
     """
 
     colour: str
     radius_m: float
     points: int | None = None
-    victory_radius_m: float | None = None
 
     def __post_init__(self) -> None:
         _set(self, "colour", _colour(self.colour, "CirclesTargets.colour"))
@@ -187,9 +183,6 @@ class CirclesTargets(Declaration):
             isinstance(self.points, bool) or not isinstance(self.points, int) or self.points < 3
         ):
             raise ValueError(f"CirclesTargets.points must be an int >= 3, got {self.points!r}")
-        if self.victory_radius_m is not None:
-            _set(self, "victory_radius_m",
-                 _positive(self.victory_radius_m, "CirclesTargets.victory_radius_m"))
 
 
 @dataclass(frozen=True, slots=True)

@@ -161,8 +161,8 @@ def target_rules(mission: Mission, default_outer_m: float) -> list[TargetRule]:
     """One :class:`TargetRule` per colour the mission approaches or circles, in file order.
 
     The ring of a circled colour runs from the first ``CirclesTargets`` of that colour's
-    radius less its victory radius (the declaration's, else the mission's
-    ``guidance.victory_radius``) out to that radius plus the victory radius, or to
+    radius less the mission's ``guidance.victory_radius`` (the declaration does not
+    carry the action's own) out to that radius plus the victory radius, or to
     ``default_outer_m`` when that is farther: an orbit as flown swings wider than its
     waypoints between them and on the way in (out to about radius + 2 victory radii on
     the IIVC rescue), and a stretch that leaves the ring ends the count. A colour only
@@ -186,9 +186,7 @@ def target_rules(mission: Mission, default_outer_m: float) -> list[TargetRule]:
         if circle is None:
             out.append(TargetRule(colour, tuple(names), 0.0, default_outer_m, None))
             continue
-        slack = circle.victory_radius_m
-        if slack is None:
-            slack = float(mission.guidance.victory_radius)
+        slack = float(mission.guidance.victory_radius)
         out.append(TargetRule(colour, tuple(names), max(0.0, circle.radius_m - slack),
                               max(circle.radius_m + slack, default_outer_m), circle.radius_m))
     return sorted(out, key=lambda r: order[r.states[0]])

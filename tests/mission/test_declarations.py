@@ -65,7 +65,6 @@ def test_points_may_be_given_as_pairs_and_are_kept_as_a_tuple_of_points() -> Non
         (lambda: ApproachesTargets("Yellow"), ValueError, "not a colour"),
         (lambda: PassesObject("yellow", "port"), ValueError, "left, right, around"),
         (lambda: TakesUploadedWaypoints("way points"), ValueError, "must name a param"),
-        (lambda: CirclesTargets("red", 4, victory_radius_m=0), ValueError, "victory_radius_m"),
         (lambda: HoldsStation((1, 2), 0), ValueError, "HoldsStation.radius_m"),
         (lambda: HoldsStation("here", 3), TypeError, "HoldsStation.position"),
     ],

@@ -193,7 +193,7 @@ def task2(registry: Registry, tmp_path_factory: pytest.TempPathFactory
 def test_task2_gates_sides_and_no_collision(task2: tuple[SimRun, Path, Mission]) -> None:
     run, folder, mission = task2
     assert run.completed
-    score = score_run(load_run(folder), mission)
+    score = score_task2(load_run(folder), mission)
     f = score.figures
     assert score.task == "task2" and f["completed"] is True
     assert f["start_gate_crossed"] and f["end_gate_crossed"]
@@ -207,6 +207,16 @@ def test_task2_gates_sides_and_no_collision(task2: tuple[SimRun, Path, Mission])
     # counts. Any failure must be that one; a fixed detour makes the run pass.
     assert all(r.startswith("obstacle 2 (id 4)") for r in score.failures), score.failures
     assert score.passed == (f["obstacle_2_action"] == "around")
+    # The mission's own checks: its `keep_clear` black 2 m. This world's gates are 5 m
+    # wide (2.5 m each side of the line; the task2 worlds draw 6-8 m), and the boat
+    # passes a gate ball closer than 2 m (reported to the lead): that, and only that, is
+    # what the checks add.
+    checked = score_run(load_run(folder), mission)
+    assert checked.failures[: len(score.failures)] == score.failures
+    extra = checked.failures[len(score.failures):]
+    assert all(r.startswith("keep_clear black: black ball (id ") for r in extra), extra
+    assert checked.figures["clearance_black_required_m"] == 2.0
+    assert checked.passed == (score.passed and checked.figures["clearance_black_min_m"] >= 2.0)
 
 
 def test_task2_in_memory_gives_the_same_score(task2: tuple[SimRun, Path, Mission]) -> None:
