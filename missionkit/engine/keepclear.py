@@ -78,6 +78,8 @@ class KeepClear:
         self.pivot_done_rad = math.radians(20.0)
         self._detour: _Detour | None = None
         self.detours = 0
+        #: Waypoints given up because a zone held them.
+        self.skipped = 0
         #: Shortest time between two plans of a detour (see ``_new_on_the_way``).
         self.replan_s = 3.0
 
@@ -118,6 +120,7 @@ class KeepClear:
         target = _target_point(request, world)
         if target is None:
             return request
+        self._give_up_unreachable(request, boat, target, world)
         zone = self._first_conflict(boat, target, world)
         if zone is None:
             return request
@@ -153,6 +156,24 @@ class KeepClear:
         self._detour = _Detour(request, zone, after, detour, pivot, world.t_s, exit_of)
         self.detours += 1
         return pivot or detour
+
+    def _give_up_unreachable(self, request: GuidanceRequest, boat: XY, target: XY,
+                             world: WorldModel) -> None:
+        """A waypoint of the plan inside a keep-clear zone cannot be reached (the guard
+        keeps the boat out): once the boat is as near it as the zone lets it, count it
+        reached and go on to the next (a lane's end beside an obstacle, say)."""
+        plan = world.active_plan
+        if not isinstance(request, FollowLegs) or plan is None or (
+            plan.waypoints != request.waypoints or plan.done
+        ):
+            return
+        for zone in self.zones(world, None):
+            if math.dist(zone.centre, target) < zone.radius_m and (
+                math.dist(boat, target) < zone.radius_m + self.reached_m
+            ):
+                plan.progress.skip_waypoint(len(plan.waypoints) - 1)
+                self.skipped += 1
+                return
 
     def _pushed_in(self, det: _Detour, boat: XY, world: WorldModel) -> bool:
         """The boat is inside the zone its detour goes round (wind, current, a wide

@@ -87,6 +87,19 @@ class LegProgress:
         self.phase = "track"
         self.forget_errors()
 
+    def skip_waypoint(self, leg_count: int) -> None:
+        """Count the active leg's end waypoint reached without reaching it (the safety
+        layer gives up a waypoint a keep-clear zone holds) and go on to the next leg, or
+        end the legs when it was the last of ``leg_count``."""
+        end = self.leg_index + 1
+        self.reached.add(end)
+        self.forget_errors()
+        if end >= leg_count:
+            self.phase = "done"
+        else:
+            self.leg_index = end
+            self.phase = "track"
+
     def forget_errors(self) -> None:
         """The track errors are unknown (guidance is not following these legs now)."""
         self.cross_m = self.to_go_m = _NAN
