@@ -136,12 +136,17 @@ class CampaignResult:
 
 
 def rerun_command(spec: TrialSpec) -> str:
-    """The command line that re-runs one trial alone (same trace)."""
+    """The command lines that re-run one trial alone (same trace) and score it as the
+    campaign did."""
+    folder = f"runs/trial-{spec.seed}"
     cmd = f"missionkit sim {spec.mission} --world {spec.world} --seed {spec.seed}"
     if spec.vessel != "vessels/iivc_catamaran.yaml":
         cmd += f" --vessel {spec.vessel}"
     if spec.duration_s is not None:
         cmd += f" --duration {spec.duration_s:g}"
+    cmd += f" --out {folder} && missionkit score {folder}"
+    if spec.task is not None:
+        cmd += f" --task {spec.task}"
     return cmd
 
 

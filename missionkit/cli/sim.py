@@ -100,10 +100,15 @@ def _write_figures(folder: Path) -> bool:
     return True
 
 
+class _NoError(Exception):
+    """Stands for the MCAP log's error when there is no log (never raised)."""
+
+
 def cmd_sim(args: argparse.Namespace) -> int:
     """Handler of ``missionkit sim``; returns the exit code (0 ran, 1 could not run)."""
+    import importlib.util
+
     from missionkit.engine.trace import StateChange
-    from missionkit.logs.recorder import McapLogError, McapRecorder
     from missionkit.simrun.folder import MCAP_FILE, write_run_folder
     from missionkit.simrun.run import SimRun, run_simulation
     from missionkit.simrun.setup import SimRunError
@@ -119,8 +124,15 @@ def cmd_sim(args: argparse.Namespace) -> int:
         return Path(args.out) if args.out else Path("runs") / f"{run.mission}-{args.seed}"
 
     recorder = None
-    if not args.no_mcap:
+    mcap_error: type[Exception] = _NoError
+    if not args.no_mcap and importlib.util.find_spec("foxglove") is None:
+        print("missionkit sim: no MCAP log (`missionkit replay` needs it): foxglove-sdk is "
+              "not installed; pip install 'missionkit[logs]'", file=sys.stderr)
+    elif not args.no_mcap:
+        from missionkit.logs.recorder import McapLogError, McapRecorder
+
         recorder = McapRecorder(lambda run: folder_of(run) / MCAP_FILE)
+        mcap_error = McapLogError
     try:
         run = run_simulation(
             args.mission,
@@ -141,7 +153,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
             print(f"missionkit sim: the log up to the failure is in {recorder.path}",
                   file=sys.stderr)
         return 1
-    except McapLogError as exc:
+    except mcap_error as exc:
         progress.done()
         print(f"missionkit sim: {exc} (--no-mcap runs without it)", file=sys.stderr)
         return 1

@@ -41,9 +41,11 @@ def test_trials_run_in_processes_in_seed_order_and_match_single_runs() -> None:
 
 
 def test_the_rerun_command_reproduces_a_trial_bit_for_bit(tmp_path: Path) -> None:
-    spec = TrialSpec(0, 11, TASK1, CALM, VESSEL, duration_s=30.0)
+    spec = TrialSpec(0, 11, TASK1, CALM, VESSEL, duration_s=30.0, task="task1")
     trial = run_trial(spec)
-    argv = [*rerun_command(spec).split()[1:], "--out", str(tmp_path), "--no-plots", "-q"]
+    sim, score = rerun_command(spec).split(" && ")
+    assert score.endswith("--task task1")  # scored as the campaign scored it
+    argv = [*sim.split()[1:-2], "--out", str(tmp_path), "--no-plots", "-q"]
     assert main(argv) == 0
     with (tmp_path / "timeseries.csv").open() as f:
         rows = list(csv.DictReader(f))
