@@ -136,8 +136,15 @@ def test_task3_track_moved_away_fails_not_circled(
 def test_task3_black_contact_and_near_miss(task3: tuple[SimRun, Path, Mission]) -> None:
     _, folder, mission = task3
     rec = load_run(folder)
-    # A tick in the middle of a lane (state S2, straight north or south).
-    k = next(i for i in range(len(rec.t_s)) if rec.state[i] == "S2" and rec.t_s[i] > 150.0)
+    # A tick in the middle of a lane (state S2, straight north or south), at a spot the
+    # track goes by once only (a lane flown again after a rescue would touch it twice).
+
+    def once(i: int) -> bool:
+        near = np.hypot(rec.x_m - rec.x_m[i], rec.y_m - rec.y_m[i]) < 4.0
+        return int(np.count_nonzero(np.diff(near.astype(np.int8)) == 1)) <= 1
+
+    k = next(i for i in range(len(rec.t_s))
+             if rec.state[i] == "S2" and rec.t_s[i] > 150.0 and once(i))
     x, y, psi = rec.x_m[k], rec.y_m[k], rec.heading_rad[k]
     on_track = Ball(90, "black", float(x), float(y))
     # 1.45 m abeam: 1.45 - 0.7 (half beam) - 0.25 (radius) = 0.5 m at the closest.
