@@ -26,7 +26,7 @@ ALLOWED: dict[str, set[str]] = {
     "links": {"guidance", "perception", "engine"},
     "control": {"engine", "guidance", "mission", "sim"},
     "testing": {"control", "engine", "guidance", "mission", "perception"},
-    "simrun": {"control", "engine", "guidance", "mission", "perception", "sim"},
+    "simrun": {"control", "engine", "guidance", "mission", "perception", "scoring", "sim"},
     "lowlevel": {"guidance", "links", "sim"},
     "logs": {"control", "engine", "guidance", "links", "mission", "perception", "sim", "simrun"},
     "onboard": {"control", "engine", "guidance", "links", "logs", "mission", "perception", "sim"},

@@ -58,7 +58,7 @@ FOLLOW_BAND_M = 1.0
 FOLLOW_AT_M = 0.4
 #: ... at this speed.
 FOLLOW_SPEED_MPS = 0.6
-GuardMode = Literal["pass", "limit", "escape", "breach"]
+GuardMode = Literal["pass", "limit", "round", "escape", "breach"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +111,8 @@ class GuardEvent:
 
     Attributes:
         t_s: Mission clock.
-        mode: ``pass`` (back to the plan's command), ``limit``, ``escape``, ``breach``.
+        mode: ``pass`` (back to the plan's command), ``limit``, ``round`` (going round
+            the zone's edge), ``escape``, ``breach``.
         object_id: The track it acts for (-1 for ``pass``).
         colour: Its colour.
         distance_m: Reference point to the object's centre.
@@ -156,7 +157,7 @@ class CommandGuard:
         self.mode: GuardMode = "pass"
         self.events: list[GuardEvent] = []
         #: Ticks the guard changed the command on, by mode.
-        self.ticks = {"limit": 0, "escape": 0, "breach": 0}
+        self.ticks = {"limit": 0, "round": 0, "escape": 0, "breach": 0}
         self._object = -1
         self._escape_since: float | None = None
         self._calmer_since: float | None = None
@@ -197,7 +198,7 @@ class CommandGuard:
             or (z.closing_mps > z.allowed_mps and abs(z.bow_toward) < 0.3))]
         if near:
             z = min(near, key=lambda q: q.margin_m)
-            return self._set(t_s, "limit", z, self._round_edge(z, command, nav, heading))
+            return self._set(t_s, "round", z, self._round_edge(z, command, nav, heading))
         # Farther off: cut the thrust toward a zone to what still stops in time.
         lo, hi = -1.0, 1.0
         worst: _Zone | None = None
@@ -321,7 +322,7 @@ class CommandGuard:
             return command  # the breach was said; the escape goes on
         if _SEVERITY[mode] >= _SEVERITY[self.mode]:
             self._calmer_since = None
-            if mode == self.mode and (ident == self._object or mode == "limit"):
+            if mode == self.mode and (ident == self._object or mode in ("limit", "round")):
                 return command
         else:
             if self._calmer_since is None:
@@ -339,6 +340,7 @@ class CommandGuard:
                      f"(clearance {z.clearance_m:g} m)")
             text = {
                 "limit": f"keep-clear: {where}: speed limited",
+                "round": f"keep-clear: {where}: going round it",
                 "escape": f"keep-clear: {where}: backing away",
                 "breach": f"keep-clear: cannot keep clear of {where}: pushed in, escaping",
             }[mode]
@@ -347,7 +349,7 @@ class CommandGuard:
         return command
 
 
-_SEVERITY = {"pass": 0, "limit": 1, "escape": 2, "breach": 3}
+_SEVERITY = {"pass": 0, "limit": 1, "round": 1, "escape": 2, "breach": 3}
 
 
 def _into(z: _Zone, heading_rad: float) -> bool:

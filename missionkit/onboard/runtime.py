@@ -56,6 +56,9 @@ from .log import RunLog
 __all__ = ["OnboardRuntime", "RunLog"]
 
 _LOG = logging.getLogger("missionkit.run")
+#: STATUSTEXT severity of each command-guard mode.
+_GUARD_SEVERITY = {"pass": "info", "limit": "info", "round": "info", "escape": "warning",
+                   "breach": "critical"}
 
 
 class OnboardRuntime:
@@ -313,6 +316,10 @@ class OnboardRuntime:
         if tracks and self.log is not None:
             self.log.write(t, "tracks", tracks=[_track_record(k, self.t0) for k in tracks])
         result = self.control.step(t, nav, tracks, dt)
+        for event in result.guard:  # the command guard's doing, to the log and the GCS
+            self._record("keep_clear", mode=event.mode, object=event.object_id,
+                         colour=event.colour, distance_m=event.distance_m)
+            self._say(event.text, _GUARD_SEVERITY[event.mode])
         self._battery_check()
         command = result.command if self.armed else self.control.zero
         self._send(command)

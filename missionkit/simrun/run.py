@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from missionkit.control import CONTROL_DT_S, ControlSetupError, ControlStep
+from missionkit.control.guard import GuardEvent
 from missionkit.engine.engine import Engine
 from missionkit.engine.registry import Registry
 from missionkit.engine.trace import StateChange
@@ -41,6 +42,7 @@ from missionkit.guidance.errors import GuidanceError
 from missionkit.guidance.mixing import CtrlCommand
 from missionkit.guidance.requests import FollowLegs
 from missionkit.guidance.state import NavState
+from missionkit.mission.declarations import SweepsArea
 from missionkit.mission.model import Mission
 from missionkit.sim.layout import resolve_objects
 from missionkit.sim.lowlevel import ctrl_to_thrusters
@@ -69,6 +71,8 @@ __all__ = [
 
 #: World objects closer than this to the true position are reported as perfect tracks.
 DETECTION_RANGE_M = 25.0
+#: Guard events listed in ``summary.json`` (all are counted).
+GUARD_EVENTS_LISTED = 200
 #: A run without a mission time limit or --duration stops after this much time.
 DEFAULT_MAX_DURATION_S = 3600.0
 _NAN = math.nan
@@ -144,6 +148,10 @@ class SimRun:
         hull_beam_m: Vessel beam.
         files: Mission, world and vessel files the run was started from (empty for
             objects given in memory), so it can be re-run or replayed.
+        guard: What the command guard did: ``events`` (:class:`GuardEvent`: it
+            limited, went round, escaped, could not keep clear) and ``ticks`` by mode.
+        coverage: For each sweep the mission declares (its states, joined by ``+``), the
+            share of its area that came within footprint/2 of the true track.
     """
 
     mission: str
@@ -166,6 +174,9 @@ class SimRun:
     hull_length_m: float = 0.0
     hull_beam_m: float = 0.0
     files: dict[str, str] = field(default_factory=dict)
+    guard_events: list[GuardEvent] = field(default_factory=list)
+    guard_ticks: dict[str, int] = field(default_factory=dict)
+    coverage: dict[str, float] = field(default_factory=dict)
 
     @property
     def realtime_factor(self) -> float:
@@ -191,6 +202,14 @@ class SimRun:
             "corner_overshoots_m": [_json_float(v) for v in (s.corner_overshoots_m if s else ())],
             "scored_samples": s.samples if s else 0,
             "transitions": [t.to_dict() for t in self.transitions],
+            "keep_clear_guard": {
+                "ticks": dict(self.guard_ticks),
+                "events": [{"t_s": round(e.t_s, 3), "mode": e.mode, "object": e.object_id,
+                            "colour": e.colour, "distance_m": _json_float(e.distance_m),
+                            "text": e.text} for e in self.guard_events[:GUARD_EVENTS_LISTED]],
+                "events_total": len(self.guard_events),
+            },
+            "coverage": {k: round(v, 4) for k, v in self.coverage.items()},
             "realtime_factor": round(self.realtime_factor, 1),
         }
 
@@ -334,6 +353,8 @@ def _loop(
         tracks = perception.tracks(t, st, nav)
         res = control.step(t, nav, tracks, CONTROL_DT_S)
         out = res.output
+        if res.guard:
+            run.guard_events.extend(res.guard)
         for tr in res.changes:
             run.transitions.append(tr)
             if on_transition is not None:
@@ -401,6 +422,32 @@ def _loop(
             sim.advance(CONTROL_DT_S)
     run.wall_s = time.perf_counter() - wall0
     run.duration_s = t
+    run.guard_ticks = dict(control.safety.guard.ticks)
+
+
+def _coverage(run: SimRun, mission: Mission) -> dict[str, float]:
+    """Each declared sweep's covered share (states sharing one area counted once)."""
+    import numpy as np
+
+    from missionkit.scoring.coverage import sweep_coverage
+
+    states: dict[tuple[Any, ...], list[str]] = {}
+    found: dict[tuple[Any, ...], SweepsArea] = {}
+    for state, sweep in mission.declared(SweepsArea):
+        key = tuple(p.as_tuple() for p in sweep.area)
+        states.setdefault(key, []).append(state)
+        found.setdefault(key, sweep)
+    if not found:
+        return {}
+    log = run.log
+    track = np.column_stack((log.column("true_x_m"), log.column("true_y_m")))
+    out = {}
+    for key, sweep in found.items():
+        footprint = sweep.footprint_m or sweep.lane_spacing_m
+        if footprint:
+            area = [p.as_tuple() for p in sweep.area]
+            out["+".join(states[key])] = sweep_coverage(track, area, footprint)
+    return out
 
 
 def _finish(run: SimRun, engine: Engine) -> None:
@@ -423,3 +470,4 @@ def _finish(run: SimRun, engine: Engine) -> None:
     hit_limit = any(t.trigger in limit_events for t in run.transitions)
     final = engine.mission.states[engine.state].final
     run.completed = bool(engine.finished and final and not engine.halted_reason and not hit_limit)
+    run.coverage = _coverage(run, engine.mission)

@@ -78,7 +78,7 @@ def test_a_pivot_drifting_beam_on_into_it_is_taken_over_with_diff_commands() -> 
     # near the edge the guard goes round it (its own command), deep in it drives out
     out = guard.filter(pivot, nav(0.0, -(keep + 0.3), 0.0, 0.6, 90.0), world(), 0.0)
     assert isinstance(out, DiffCommand) and out != pivot
-    assert guard.mode == "limit" and "speed limited" in guard.text
+    assert guard.mode == "round" and "going round it" in guard.text
     out = guard.filter(pivot, nav(0.0, -(keep - 0.5), 0.0, 0.6, 90.0), world(), 0.1)
     assert isinstance(out, DiffCommand) and guard.mode == "escape"
 
