@@ -272,9 +272,10 @@ def _event(e: Any) -> bytes:
 
 
 _last_request = ("null", pb_bytes(10, b"null"))
+_TICK_TIME = struct.Struct("<BQBd")
 
 
-def encode_command(tick: int, output: Any, request_json: str) -> bytes:
+def encode_command(tick: int, t_s: float, output: Any, request_json: str) -> bytes:
     """The ``/command`` message (protobuf ``missionkit.Command``) of one tick.
 
     The same content as :func:`encode_output`'s JSON, which
@@ -283,12 +284,13 @@ def encode_command(tick: int, output: Any, request_json: str) -> bytes:
 
     Args:
         tick: Control tick index.
+        t_s: Run clock of the tick.
         output: The :class:`~missionkit.guidance.autopilot.AutopilotOutput`, or None (no
             solution, zero thrust).
         request_json: :func:`encode_request` of the tick's request.
     """
     global _last_request
-    head = _TICK.pack(0x09, tick)
+    head = _TICK_TIME.pack(0x09, tick, 0x59, t_s)  # tick 1, t_s 11
     if request_json is not _last_request[0]:  # the recorder hands the same text on
         _last_request = (request_json, pb_bytes(10, request_json.encode()))
     request = _last_request[1]

@@ -114,28 +114,37 @@ class RunLogFile:
     def ticks(self) -> Iterator[RecordedTick]:
         """The tick stream of a simulated run (joined on the tick index).
 
+        Each ``/command`` message is a tick; its state is that of the last ``/state``
+        message at or before it, its time the ``t_s`` of its ``/command`` (format 2) or
+        ``/state`` message (format 1, one each tick).
+
         Raises:
-            McapReadError: The log has no ``/state`` or ``/command`` channel, or a tick
-                misses one of them.
+            McapReadError: The log has no ``/state``, ``/command`` or ``/tracks``
+                channel, or a tick has no ``/tracks`` message or no state.
         """
         for topic in ("/state", "/command", "/tracks"):
             if topic not in self.schemas:
                 raise McapReadError(f"{self.path}: no {topic} channel: not a simulated run log")
         navs = {int(m.data["tick"]): m.data for m in self.messages.get("/nav", ())}
         tracks = {int(m.data["tick"]): m.data for m in self.messages["/tracks"]}
-        commands = {int(m.data["tick"]): m.data for m in self.messages["/command"]}
-        for m in self.messages["/state"]:
+        # format 1 has a /state message each tick, format 2 one where the state changed
+        states = {int(m.data["tick"]): m.data for m in self.messages["/state"]}
+        state: dict[str, Any] | None = None
+        for m in self.messages["/command"]:
             k = int(m.data["tick"])
-            if k not in commands or k not in tracks:
-                raise McapReadError(f"{self.path}: tick {k} has no /command or /tracks message "
+            state = states.get(k, state)
+            command = dict(m.data)
+            t_s = command.pop("t_s", None)  # format 2: the tick's time is on /command
+            if state is None or k not in tracks or (t_s is None and state["tick"] != k):
+                raise McapReadError(f"{self.path}: tick {k} has no /state or /tracks message "
                                     "(the log is incomplete)")
             nav = navs.get(k)
             yield RecordedTick(
-                k, float(m.data["t_s"]),
+                k, float(state["t_s"] if t_s is None else t_s),
                 None if nav is None else NavState(**{n: v for n, v in nav.items()
                                                       if n != "tick"}),
                 tuple(_track(d) for d in tracks[k]["tracks"]),
-                str(m.data["state"]), commands[k])
+                str(state["state"]), command)
 
 
 def _track(d: dict[str, Any]) -> TrackedObject:
@@ -183,7 +192,7 @@ def _command_dict(m: dict[str, Any]) -> dict[str, Any]:
         "events": [[e["kind"], _finite(e["t_s"]),
                     None if e["waypoint_index"] < 0 else e["waypoint_index"]]
                    for e in m["events"]],
-        "request": json.loads(m["request"]),
+        "request": json.loads(m["request"]), "t_s": m["t_s"],
     }
 
 

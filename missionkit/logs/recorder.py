@@ -167,6 +167,7 @@ class McapRecorder(RunRecorder):
         self._batch: list[tuple[TickRecord, tuple[TrackedObject, ...]]] = []
         self._last_request: object = object()
         self._last_request_json = "null"
+        self._last_state: str | None = None
         self._scene: SceneUpdates | None = None
         # the frames last written (kept alive, so `is` tells a new frame from the same one)
         self._last_frames: dict[str, Any] = {}
@@ -296,8 +297,11 @@ class McapRecorder(RunRecorder):
             if request is not self._last_request:
                 self._last_request = request
                 self._last_request_json = encode_request(request)
-            log_command(encode_command(k, record.output, self._last_request_json), ns, None)
-            log_state(encode_state(k, t, record.state), ns, None)
+            log_command(encode_command(k, t, record.output, self._last_request_json), ns,
+                        None)
+            if record.state != self._last_state:
+                self._last_state = record.state
+                log_state(encode_state(k, t, record.state), ns, None)
             log_truth(encode_truth(k, st.x_m, st.y_m, st.psi_rad), ns, None)
             for tr in record.transitions:
                 self._log_transition(tr)

@@ -11,7 +11,8 @@ run's description ``/run`` is JSON with a JSON Schema (:data:`JSON_SCHEMAS`).
 Format versions (:data:`FORMAT_VERSION`, on ``/run`` and in the ``missionkit.run``
 metadata): 1 wrote ``/tracks``, ``/command`` and ``/state`` as JSON with a JSON Schema
 (shortest round-trip float text, ``null`` for None and non-finite numbers); 2 writes
-them as protobuf (schema names unchanged), and each ``/scene`` update packed by hand.
+them as protobuf (schema names unchanged; ``/state`` only when the state changes,
+``/command`` with the tick's ``t_s``), and each ``/scene`` update packed by hand.
 :mod:`missionkit.logs.read` reads both into the same dicts.
 """
 
@@ -103,7 +104,8 @@ _THRUST = Message("missionkit.Command.Thrust", (
 _EVENT = Message("missionkit.Command.Event", (
     Field(1, "kind", TYPE_STRING), Field(2, "t_s", TYPE_DOUBLE),
     Field(3, "waypoint_index", TYPE_INT64)))
-#: The ``/command`` message: the autopilot's output of a tick and the guidance request.
+#: The ``/command`` message: the autopilot's output of a tick, the guidance request and
+#: the tick's time ``t_s``.
 #: NaN stands for a value the output does not have (``desired_rad``, ``cross_track_m``,
 #: ``to_go_m``, an event's ``t_s``), -1 for no leg or waypoint; ``command`` is absent
 #: without output; ``request`` is the request's JSON text (``null``: none).
@@ -112,9 +114,11 @@ COMMAND_MESSAGE = Message("missionkit.Command", (
     Field(3, "command", TYPE_MESSAGE, message=_THRUST), Field(4, "desired_rad", TYPE_DOUBLE),
     Field(5, "desired_speed_mps", TYPE_DOUBLE), Field(6, "cross_track_m", TYPE_DOUBLE),
     Field(7, "to_go_m", TYPE_DOUBLE), Field(8, "leg", TYPE_INT64),
-    Field(9, "events", TYPE_MESSAGE, True, _EVENT), Field(10, "request", TYPE_STRING)),
+    Field(9, "events", TYPE_MESSAGE, True, _EVENT), Field(10, "request", TYPE_STRING),
+    Field(11, "t_s", TYPE_DOUBLE)),
     (_THRUST, _EVENT))
-#: The ``/state`` message: ``tick``, ``t_s`` and the active state after the tick.
+#: The ``/state`` message: ``tick``, ``t_s`` and the active state after the tick, written
+#: at the first tick and at each tick whose state differs from the last one's.
 STATE_MESSAGE = Message("missionkit.State", (
     Field(1, "tick", TYPE_FIXED64), Field(2, "t_s", TYPE_DOUBLE), Field(3, "state", TYPE_STRING)))
 #: The protobuf messages with nested fields by schema name.

@@ -84,8 +84,9 @@ def test_message_counts_follow_the_ticks(recorded: tuple[SimRun, Path, Any]) -> 
     n = run.log.n
     with_nav = int(np.count_nonzero(~np.isnan(run.log.column("x_m"))))
     assert n > 2500 and 0 < n - with_nav <= 2  # the INS latency: no solution at t = 0
-    for topic in ("/state", "/command", "/tracks", "/truth", "/tf"):
+    for topic in ("/command", "/tracks", "/truth", "/tf"):
         assert counts[topic] == n, topic
+    assert counts["/state"] == len(run.transitions) + 1  # the first tick, then on a change
     assert counts["/nav"] == counts["/gnss"] == with_nav
     assert counts["/log"] == len(run.transitions) >= 10
     assert counts["/run"] == 1
@@ -105,9 +106,12 @@ def test_decoded_content_matches_the_run(recorded: tuple[SimRun, Path, Any]) -> 
     assert np.array_equal([m.data["x_m"] for m in log.messages["/truth"]],
                           run.log.column("true_x_m"))
     names = [run.log.names[int(c)] for c in run.log.column("state")]
-    assert [m.data["state"] for m in log.messages["/state"]] == names
+    assert [t.state for t in log.ticks()] == names
+    assert [m.data["state"] for m in log.messages["/state"]] == [
+        s for i, s in enumerate(names) if i == 0 or s != names[i - 1]]
     ts = run.log.column("t_s")
-    assert [m.log_time_ns for m in log.messages["/state"]] == [round(t * 1e9) for t in ts]
+    assert [m.log_time_ns for m in log.messages["/command"]] == [round(t * 1e9) for t in ts]
+    assert [m.data["t_s"] for m in log.messages["/command"]] == list(ts)
     def turn(command: dict[str, Any] | None) -> float:
         if command is None:
             return 0.0
@@ -196,7 +200,8 @@ def test_camera_and_lidar_frames(tmp_path: Path) -> None:
     assert cloud.point_stride == 12 and [f.name for f in cloud.fields] == ["x", "y", "z"]
     got = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
     assert np.array_equal(got, points.astype(np.float32))
-    assert log.counts()["/log"] == 1 and log.counts()["/state"] == 3
+    assert log.counts()["/log"] == 1 and log.counts()["/command"] == 3
+    assert log.counts()["/state"] == 1  # S1 throughout
 
 
 def test_sensor_frames_are_rate_limited(tmp_path: Path) -> None:
@@ -245,7 +250,7 @@ def test_sim_command_writes_the_log_into_the_run_folder(tmp_path: Path) -> None:
             "--no-plots", "-q"]
     assert main(args) == 0
     log = read_run(out / "run.mcap")
-    assert log.counts()["/state"] == sum(1 for _ in (out / "timeseries.csv").open()) - 1
+    assert log.counts()["/command"] == sum(1 for _ in (out / "timeseries.csv").open()) - 1
     assert main([*args, "--no-mcap"]) == 0
     assert not (out / "run.mcap").exists()  # no stale log of the earlier run
 
