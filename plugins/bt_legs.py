@@ -105,8 +105,8 @@ class Lawnmower(LegsBehaviour):
         super().start()
         self.rejoin: FollowLegs | None = None
         plan = self.plan
-        if plan.done or plan.progress.updates == 0:
-            return  # a sweep not yet begun starts as planned
+        if plan.done:
+            return
         nav = self.world.nav
         if nav is None:
             return
@@ -119,7 +119,12 @@ class Lawnmower(LegsBehaviour):
             return
         leg, along = gap
         here = _position_on(plan.waypoints, plan.leg_index, (nav.x_m, nav.y_m))
-        if (leg, along) >= (plan.leg_index, here - self.near_m):
+        if plan.progress.updates == 0:
+            # A sweep not yet begun starts at its start (joining the first lane half-way
+            # would leave its first stretch unswept), unless the boat is there already.
+            if math.dist(plan.waypoints[0], (nav.x_m, nav.y_m)) < 2.0 * self.near_m:
+                return
+        elif (leg, along) >= (plan.leg_index, here - self.near_m):
             return  # the gap is ahead: the plan's own way gets there
         (x0, y0), (x1, y1) = plan.waypoints[leg], plan.waypoints[leg + 1]
         length = math.hypot(x1 - x0, y1 - y0)

@@ -259,7 +259,7 @@ class Autopilot:
 
     def _pivot(self, target_rad: float, nav: NavState, hold_surge: bool = False,
                hold_at: tuple[float, float] | None = None,
-               surge_push: float | None = None) -> DiffCommand:
+               surge_push: float | None = None, max_effort: float | None = None) -> DiffCommand:
         c = self.config
         error = wrap_pi(target_rad - nav.heading_rad)
         # Near a half turn the shortest way flips sign with every bit of heading noise:
@@ -267,7 +267,8 @@ class Autopilot:
         if self._pivot_dir * error < 0.0 and abs(error) > _PIVOT_KEEP_RAD:
             error += math.copysign(TWO_PI, self._pivot_dir)
         self._pivot_dir = 1.0 if error >= 0.0 else -1.0
-        effort = min(c.pivot_max_effort, max(c.pivot_min_effort, c.pivot_gain_per_rad * abs(error)))
+        top = c.pivot_max_effort if max_effort is None else max_effort
+        effort = min(top, max(c.pivot_min_effort, c.pivot_gain_per_rad * abs(error)))
         # Propellers push less astern than ahead, so a bare pivot creeps forward (about
         # 0.35 m/s on the IIVC catamaran): beside an object, hold the surge near zero
         # with a common mode.
@@ -403,8 +404,11 @@ class Autopilot:
         st = self.station.step(nav, (req.x_m, req.y_m), req.radius_m, req.heading_rad, dt_s)
         if st.pivot:
             self.pid.reset()
+            # Station keeping turns as fast as it can: the sea carries a boat that is
+            # turning on the spot.
             command: CtrlCommand | DiffCommand = self._pivot(st.heading_rad, nav,
-                                                             surge_push=st.surge)
+                                                             surge_push=st.surge,
+                                                             max_effort=1.0)
         else:
             turn = self.pid.step(wrap_pi(st.heading_rad - nav.heading_rad),
                                  nav.yaw_rate_rps, dt_s)

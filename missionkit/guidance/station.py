@@ -48,9 +48,9 @@ class StationGains:
             off the bow and no farther than the radius.
     """
 
-    kp_per_m: float = 0.15
+    kp_per_m: float = 0.12
     ki_per_m_s: float = 0.02
-    kd_per_mps: float = 0.6
+    kd_per_mps: float = 1.0
     max_command: float = 0.6
     integral_limit: float = 0.4
     enter_fraction: float = 0.3
@@ -101,11 +101,18 @@ class StationKeeper:
         self.reset()
 
     def reset(self) -> None:
-        """Forget the mode, the integral and the heading held."""
+        """Forget the mode, the push learned and the heading held."""
         self.mode: StationMode = "aim"
-        self.integral = 0.0
+        #: The push that holds the boat against wind and current, in command units in
+        #: the local frame (north, east): the integral of the position error.
+        self.push_ne = (0.0, 0.0)
         self.held_heading_rad: float | None = None
         self._astern = False
+
+    @property
+    def integral(self) -> float:
+        """The size of the push learned."""
+        return math.hypot(*self.push_ne)
 
     def step(self, nav: NavState, point: tuple[float, float], radius_m: float,
              heading_rad: float | None, dt_s: float) -> StationStep:
@@ -120,6 +127,16 @@ class StationKeeper:
         elif self.mode == "aim" and dist < enter:
             self.mode = "hold"
             self.held_heading_rad = nav.heading_rad
+        if (self.mode == "hold" or dist < 2.0 * leave) and dt_s > 0.0 and g.ki_per_m_s > 0.0:
+            # The push is learned in the local frame, both axes, so it still holds when
+            # the boat turns (the wind does not turn with it).
+            px, py = self.push_ne
+            px += g.ki_per_m_s * dx * dt_s
+            py += g.ki_per_m_s * dy * dt_s
+            size = math.hypot(px, py)
+            if size > g.integral_limit:
+                px, py = px * g.integral_limit / size, py * g.integral_limit / size
+            self.push_ne = (px, py)
         if self.mode == "aim":
             bearing = math.atan2(dy, dx)
             off = wrap_pi(bearing - nav.heading_rad)
@@ -135,16 +152,24 @@ class StationKeeper:
             target = wrap_pi(bearing + math.pi) if self._astern else bearing
             pivot = abs(wrap_pi(target - nav.heading_rad)) > g.pivot_rad
         else:
-            target = heading_rad if heading_rad is not None else (
-                self.held_heading_rad if self.held_heading_rad is not None
-                else nav.heading_rad)
-            pivot = False
+            drift_away = nav.sog_mps > 0.1 and (
+                dx * math.cos(nav.course_rad) + dy * math.sin(nav.course_rad) < 0.0)
+            if heading_rad is not None:
+                target = heading_rad
+            elif self.integral > 0.15:
+                # Bow into what pushes the boat: ahead is the stronger way to push.
+                target = math.atan2(self.push_ne[1], self.push_ne[0])
+            elif drift_away:
+                # Before the push is learned: bow into the drift the sea gives the boat.
+                target = wrap_pi(nav.course_rad + math.pi)
+                self.held_heading_rad = target
+            else:
+                target = self.held_heading_rad if self.held_heading_rad is not None else (
+                    nav.heading_rad)
+            pivot = abs(wrap_pi(target - nav.heading_rad)) > g.pivot_rad
         h = nav.heading_rad
-        error = dx * math.cos(h) + dy * math.sin(h)
-        if not pivot and dt_s > 0.0 and g.ki_per_m_s > 0.0:
-            bound = g.integral_limit
-            self.integral = max(-bound, min(bound, self.integral + g.ki_per_m_s * error * dt_s))
-        surge = along_axis_push(nav, point, g, self.integral)
+        learned = self.push_ne[0] * math.cos(h) + self.push_ne[1] * math.sin(h)
+        surge = along_axis_push(nav, point, g, learned)
         if pivot:
             surge = max(-0.3, min(0.3, surge))  # mostly turning: hold the place along the axis
         return StationStep(self.mode, surge, wrap_pi(target), pivot, dist)
