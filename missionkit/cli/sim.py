@@ -100,6 +100,19 @@ def _write_figures(folder: Path) -> bool:
     return True
 
 
+def _boat_warnings(mission: str, vessel: str) -> str:
+    """What the mission asks of the boat that it cannot do (speeds above its top speed,
+    circles tighter than it turns), as `missionkit validate --vessel` says it; a vessel
+    file that cannot be read is left to the run, which reports it."""
+    from missionkit.cli.mission import boat_check_text
+    from missionkit.sim.params import VesselError
+
+    try:
+        return boat_check_text(mission, vessel)
+    except (VesselError, OSError):
+        return ""
+
+
 class _NoError(Exception):
     """Stands for the MCAP log's error when there is no log (never raised)."""
 
@@ -116,6 +129,9 @@ def cmd_sim(args: argparse.Namespace) -> int:
     out = sys.stdout
     progress = _Progress(out, args.quiet)
     world = args.world or default_world()
+    warned = _boat_warnings(args.mission, args.vessel)
+    if warned:
+        print(warned, file=sys.stderr)
 
     def on_transition(tr: StateChange) -> None:
         progress.line(f"t={tr.t_s:.1f} s  {tr.source} -> {tr.dest}  ({tr.trigger})")

@@ -19,6 +19,7 @@ from missionkit.mission.declarations import (
     CirclesTargets,
     Declaration,
     FollowsCourse,
+    HoldsStation,
     PassesGate,
     PassesObject,
     SweepsArea,
@@ -90,7 +91,7 @@ GOLDEN: list[tuple[str, list[Declaration]]] = [
     ("{avoid: {colour: black, side: left, clearance: 5 m}}",
      [PassesObject("black", "left", clearance_m=5.0)]),
     ("{goto: {target: {x: 10, y: 5}}}", []),
-    ("hold", []),
+    ("hold", [HoldsStation(None, 3.0)]),
     ("stop", []),
     ("turn_in_place", []),
 ]
