@@ -127,10 +127,7 @@ def test_state_curve_follows_table_1_numbering(task3: tuple[SimRun, Path]) -> No
     assert labels == ["S0", "S1", "S2", "S3", "S4"]
     changes = idx[np.flatnonzero(np.diff(idx)) + 1].astype(int).tolist()
     assert changes == [int(t.dest[1:]) for t in run.transitions]
-    # After the first orbit the boat is steered round the ball it circled (a keep-clear
-    # detour: guidance is off the sweep, so y_e is unknown) and sees the next ball before
-    # it is back on the line: S1 -> S3 without S2.
-    assert changes == [1, 2, 3, 4, 1, 3, 4, 1, 2, 0]
+    assert changes == [1, 2, 3, 4, 1, 2, 3, 4, 1, 2, 0]
 
 
 def test_state_indices_by_first_entry_when_not_numbered() -> None:

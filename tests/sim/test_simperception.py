@@ -209,8 +209,8 @@ def test_task3_closed_loop_through_the_tracker_circles_both_yellow_balls() -> No
     x, y = run.log.column("true_x_m"), run.log.column("true_y_m")
     for bx, by in ((55.0, -18.0), (72.0, 9.0)):  # each yellow ball circled from close by
         assert 1.5 < float(np.min(np.hypot(x - bx, y - by))) < 6.0
-    for bx, by in ((45.0, -5.0), (80.0, 12.0)):  # black balls kept clear of
-        assert float(np.min(np.hypot(x - bx, y - by))) > 2.5
+    for bx, by in ((45.0, -5.0), (81.0, 12.5)):  # black balls kept 3 m clear of
+        assert float(np.min(np.hypot(x - bx, y - by))) >= 3.0
 
 
 def test_frames_faster_than_the_control_rate_update_the_tracker_one_by_one() -> None:

@@ -24,8 +24,8 @@ def test_task3_rescues_both_balls_and_keeps_clear_of_the_black_ones() -> None:
     entered = [t.dest for t in run.transitions]
     assert entered.count("S4") == 2  # one orbit per yellow ball, none twice
     x, y = run.log.column("true_x_m"), run.log.column("true_y_m")
-    for bx, by in ((45.0, -5.0), (80.0, 12.0)):  # black balls, 3 m clearance
-        assert float(np.min(np.hypot(x - bx, y - by))) > 2.5
+    for bx, by in ((45.0, -5.0), (81.0, 12.5)):  # black balls, 3 m clearance
+        assert float(np.min(np.hypot(x - bx, y - by))) >= 3.0
     for bx, by in ((55.0, -18.0), (72.0, 9.0)):  # circled from close by, never hit
         d = np.hypot(x - bx, y - by)
         assert 1.5 < float(np.min(d)) < 6.0
