@@ -94,8 +94,9 @@ def test_message_counts_follow_the_ticks(recorded: tuple[SimRun, Path, Any]) -> 
     assert "/camera" not in counts and "/lidar" not in counts  # nothing rendered
 
 
-def test_decoded_content_matches_the_run(recorded: tuple[SimRun, Path, Any]) -> None:
-    run, _path, log = recorded
+def test_decoded_content_matches_the_run(
+        teed: tuple[SimRun, Path, Any, list[TickRecord]]) -> None:
+    run, _path, log, records = teed
     has_nav = ~np.isnan(run.log.column("x_m"))
     nav = log.messages["/nav"]
     # exact floats: the INS solution as the engine got it, bit for bit
@@ -117,12 +118,17 @@ def test_decoded_content_matches_the_run(recorded: tuple[SimRun, Path, Any]) -> 
             return 0.0
         return command["turn"] if command["type"] == "CtrlCommand" else math.nan
 
+    # /command is the autopilot's output (what a replay compares); the time series holds
+    # what went to the thrusters, after the safety layer's command guard
+    outputs = [r.output for r in records]
     turns = [turn(m.data["command"]) for m in log.messages["/command"]]
-    assert np.array_equal(turns, run.log.column("cmd_turn"), equal_nan=True)
+    assert np.array_equal(turns, [0.0 if o is None else getattr(o.command, "turn", math.nan)
+                                  for o in outputs], equal_nan=True)
+    guarded = run.log.column("cmd_turn")
+    assert np.count_nonzero(np.asarray(turns) == guarded) > len(turns) // 2
     diff = [(m.data["tick"], m.data["command"]["left"]) for m in log.messages["/command"]
             if m.data["command"] and m.data["command"]["type"] == "DiffCommand"]
-    left = run.log.column("cmd_left")
-    assert all(left[k] == v for k, v in diff)  # pivots command the thrusters directly
+    assert diff and all(outputs[k].command.left == v for k, v in diff)  # type: ignore[union-attr]
     modes = [m.data["mode"] for m in log.messages["/command"]]
     assert modes == [run.log.names[int(c)] for c in run.log.column("mode")]
     texts = [m.data.message for m in log.messages["/log"]]

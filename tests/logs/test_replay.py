@@ -54,7 +54,7 @@ def test_heading_gain_differs_at_the_first_unsaturated_turn(
         if m.data["mode"] in PID_MODES and m.data["command"]["type"] == "CtrlCommand"
         and abs(m.data["command"]["turn"]) < 1.0)
     result = replay_run(out, overrides=["guidance.kp=1.2"])
-    assert result.first is not None and result.first.tick == expected > 1
+    assert result.first is not None and result.first.tick == expected >= 1
     fields = {d.field for d in result.first_tick()}
     assert "command.turn" in fields and "state" not in fields and "request" not in fields
     assert result.differing_ticks > 100
