@@ -5,13 +5,13 @@
                          seed=0, recorder=recorder)
 
 The file opens in Foxglove with no layout: Foxglove's well-known schemas (protobuf,
-through foxglove-sdk; the per-tick ``/tf`` and ``/gnss`` packed here against the SDK's
-schemas, for speed) carry what its map, 3D, image and log panels show; flat protobuf
-records carry the exact ``/nav`` and ``/truth``, and JSON channels (schema encoding
-``jsonschema``) the rest, for the plot and raw message panels and for
-:mod:`missionkit.logs.replay`. :data:`~missionkit.logs.schemas.CHANNELS` lists them;
-``docs/logs.md`` describes each. Log time is the simulated time in nanoseconds (the run
-starts at the epoch), the same as each message's own timestamp.
+the SDK's schemas; ``/tf``, ``/gnss`` and ``/scene`` packed by hand against them, for
+speed) carry what its map, 3D, image and log panels show; hand-packed ``missionkit.*``
+protobuf messages carry the exact ``/nav``, ``/truth``, ``/tracks``, ``/command`` and
+``/state`` for the plot and raw message panels and for :mod:`missionkit.logs.replay`,
+and ``/run`` (JSON) describes the run. :data:`~missionkit.logs.schemas.CHANNELS` lists
+them; ``docs/logs.md`` describes each. Log time is the simulated time in nanoseconds
+(the run starts at the epoch), the same as each message's own timestamp.
 
 Frames (as the live view's, :mod:`missionkit.links.liveview`): ``map`` is
 east-north-up for Foxglove's z-up panels, ``local`` the mission's north-east-down frame
