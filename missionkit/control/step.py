@@ -27,6 +27,7 @@ its sinks (where the command goes, what is logged). One :meth:`ControlStep.step`
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 from collections.abc import Mapping, Sequence
@@ -88,6 +89,14 @@ class StepResult:
     fault: Fault | None = None
     override: str = ""
     guard: tuple[GuardEvent, ...] = ()
+
+    def sent_output(self) -> AutopilotOutput | None:
+        """The autopilot's output with the command that was sent (the guard's when it
+        changed it): what a log records and a replay compares."""
+        out = self.output
+        if out is None or out.command is self.command:
+            return out
+        return dataclasses.replace(out, command=self.command)
 
 
 class ControlStep:

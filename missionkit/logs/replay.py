@@ -360,7 +360,7 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
         except (GuidanceError, EngineError) as exc:
             raise ReplayError(f"tick {tick.index} (t={tick.t_s:.3f} s): the replay failed in "
                               f"state {engine.state}: {type(exc).__name__}: {exc}") from None
-        request, out = res.request, res.output
+        request, out = res.request, res.sent_output()
         if request is not last_request:  # the engine hands the same request on
             last_request, request_json = request, encode_request(request)
         output = json.loads(encode_output(tick.index, out, request_json))

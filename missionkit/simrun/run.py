@@ -93,7 +93,8 @@ class TickRecord:
         truth: True vessel state.
         state: Active state after the tick.
         request: Guidance request of the state's tree (None without a solution).
-        output: The autopilot's output, whose ``command`` went to the thrusters.
+        output: The autopilot's output, its ``command`` the one that went to the
+            thrusters (the command guard's when it changed it).
         transitions: State changes made in this tick.
         frames: Sensor outputs of the tick (``camera`` image, ``lidar`` points), if any.
     """
@@ -412,8 +413,8 @@ def _loop(
             st.n_left_radps, st.n_right_radps, cur_n, cur_e,
         ))  # fmt: skip
         if recorder is not None:
-            recorder.tick(TickRecord(t, nav, tracks, st, res.state, res.request, out,
-                                     res.changes, perception.frames))
+            recorder.tick(TickRecord(t, nav, tracks, st, res.state, res.request,
+                                     res.sent_output(), res.changes, perception.frames))
         if on_progress is not None and k % progress_every == 0:
             on_progress(t, duration_s)
         if engine.finished and (engine.halted_reason or engine.mission.states[engine.state].final):
