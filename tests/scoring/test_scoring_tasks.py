@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+import re
 import shutil
 from pathlib import Path
 from typing import Any
@@ -155,7 +156,9 @@ def test_task3_black_contact_and_near_miss(task3: tuple[SimRun, Path, Mission]) 
     assert (f["black_total"], f["black_contacts"], f["black_near_misses"]) == (4, 1, 1)
     assert f["min_black_clearance_m"] < 0.0
     (reason,) = score.failures
-    assert reason.startswith("black ball (id 90)") and f"t={rec.t_s[k]:.0f}" in reason
+    assert reason.startswith("black ball (id 90)")
+    found = re.search(r"contact at t=([0-9.]+) s", reason)
+    assert found is not None and abs(float(found.group(1)) - rec.t_s[k]) < 1.0
 
 
 def test_task3_over_time_limit_fails(task3: tuple[SimRun, Path, Mission]) -> None:

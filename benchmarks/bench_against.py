@@ -1,0 +1,91 @@
+"""Simulation speed of this tree against an earlier revision, side by side in one run.
+
+Usage:
+    .venv/bin/python benchmarks/bench_against.py REV [--runs 5] [--world worlds/iivc.yaml]
+        [--mission missions/task1_path.yaml] [--seed 0]
+
+REV (a commit, a tag, ``HEAD~3``) is checked out into a temporary git worktree; each side
+runs in its own Python process, alternately, ``--runs`` times (the machine is shared and
+noisy: medians and their ratio are what count). Each run is one closed-loop simulated
+mission without the MCAP log; the figure is its real-time factor (simulated time over
+the loop's wall time, ``SimRun.realtime_factor``). The earlier tree is imported from the
+worktree ahead of the installed package, both ``missionkit`` and the built-in plugins.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+RUN_ONE = """
+import json, sys
+try:
+    from missionkit.simrun.run import run_simulation
+except ImportError:  # before the runtime/ split
+    from missionkit.runtime import run_simulation
+import missionkit
+mission, world, vessel, seed = sys.argv[1:5]
+run = run_simulation(mission, world=world, vessel=vessel, seed=int(seed))
+print(json.dumps({"rtf": run.realtime_factor, "sim_s": run.duration_s,
+                  "tree": missionkit.__file__}))
+"""
+
+
+def _side(path: Path | None, args: argparse.Namespace) -> dict[str, float]:
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    if path is not None:
+        env["PYTHONPATH"] = str(path)
+    out = subprocess.run(
+        [sys.executable, "-c", RUN_ONE, str(ROOT / args.mission), str(ROOT / args.world),
+         str(ROOT / "vessels" / "iivc_catamaran.yaml"), str(args.seed)],
+        capture_output=True, text=True, env=env, cwd=ROOT, check=True, timeout=600,
+    )
+    return dict(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    parser.add_argument("rev")
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--mission", default="missions/task1_path.yaml")
+    parser.add_argument("--world", default="worlds/iivc.yaml")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(tree), args.rev],
+                       cwd=ROOT, check=True)
+        try:
+            pp = Path(tmp) / "path"
+            pp.mkdir()
+            (pp / "missionkit").symlink_to(tree / "missionkit")
+            (pp / "missionkit_plugins").symlink_to(tree / "plugins")
+            old, new = [], []
+            for _ in range(args.runs):
+                old.append(_side(pp, args))
+                new.append(_side(None, args))
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT,
+                           check=False)
+    m_old = statistics.median(r["rtf"] for r in old)
+    m_new = statistics.median(r["rtf"] for r in new)
+    print(f"{args.mission} in {args.world}, seed {args.seed}, {args.runs} runs each, "
+          "alternating, no MCAP log")
+    for name, side, med in ((args.rev, old, m_old), ("this tree", new, m_new)):
+        each = ", ".join(str(round(r["rtf"])) for r in side)
+        print(f"  {name:<12} real-time factor median {med:7.0f}x  ({each}), "
+              f"{side[0]['sim_s']:.1f} s simulated")
+    print(f"  ratio this / {args.rev}: {m_new / m_old:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
