@@ -9,7 +9,8 @@ runs in its own Python process, alternately, ``--runs`` times (the machine is sh
 noisy: medians and their ratio are what count). Each run is one closed-loop simulated
 mission without the MCAP log; the figure is its real-time factor (simulated time over
 the loop's wall time, ``SimRun.realtime_factor``). The earlier tree is imported from the
-worktree ahead of the installed package, both ``missionkit`` and the built-in plugins.
+worktree ahead of the installed package, both ``missionkit`` and the built-in plugins,
+and runs its own mission, world and vessel files.
 """
 
 from __future__ import annotations
@@ -39,14 +40,15 @@ print(json.dumps({"rtf": run.realtime_factor, "sim_s": run.duration_s,
 """
 
 
-def _side(path: Path | None, args: argparse.Namespace) -> dict[str, float]:
+def _side(path: Path | None, tree: Path, args: argparse.Namespace) -> dict[str, float]:
+    """One run, importing from ``path`` (None: this tree), with ``tree``'s files."""
     env = dict(os.environ, OMP_NUM_THREADS="1")
     if path is not None:
         env["PYTHONPATH"] = str(path)
     out = subprocess.run(
-        [sys.executable, "-c", RUN_ONE, str(ROOT / args.mission), str(ROOT / args.world),
-         str(ROOT / "vessels" / "iivc_catamaran.yaml"), str(args.seed)],
-        capture_output=True, text=True, env=env, cwd=ROOT, check=True, timeout=600,
+        [sys.executable, "-c", RUN_ONE, str(tree / args.mission), str(tree / args.world),
+         str(tree / "vessels" / "iivc_catamaran.yaml"), str(args.seed)],
+        capture_output=True, text=True, env=env, cwd=tree, check=True, timeout=600,
     )
     return dict(json.loads(out.stdout.strip().splitlines()[-1]))
 
@@ -70,8 +72,8 @@ def main(argv: list[str] | None = None) -> int:
             (pp / "missionkit_plugins").symlink_to(tree / "plugins")
             old, new = [], []
             for _ in range(args.runs):
-                old.append(_side(pp, args))
-                new.append(_side(None, args))
+                old.append(_side(pp, tree, args))
+                new.append(_side(None, ROOT, args))
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT,
                            check=False)

@@ -18,11 +18,13 @@ send and at where the boat is going, and changes the command when it must:
   the plan's steering goes on. Within :data:`FOLLOW_BAND_M` of the kept distance, when
   guidance heads into the zone, the guard goes round its edge instead (on the side
   nearer where guidance heads, :data:`FOLLOW_AT_M` outside the kept distance, wind or
-  not) until guidance heads out again: the boat slides round, it does not stop.
+  not, the bow turned further out while the boat slips in faster than it could stop)
+  until guidance heads out again: the boat slides round, it does not stop.
 - **escape**: more than :data:`ESCAPE_DEPTH_M` inside the kept distance, inside it and
   still closing, or drifting in beam-on where thrust cannot brake, the guard drives
   straight away from the object (ahead or astern, whichever is nearer) and
-  turns the boat's axis along the way out.
+  turns the boat's axis along the way out, until it is :data:`ESCAPE_EXIT_M` outside
+  the kept distance (let go at the edge, the next pivot turns the boat back in).
 - **breach**: still inside the clearance itself after ``breach_after_s`` of escaping (a
   current stronger than the thrusters): said once, the escape goes on.
 
@@ -51,7 +53,9 @@ __all__ = ["CommandGuard", "GuardEvent", "GuardLimits"]
 Command = CtrlCommand | DiffCommand
 #: Deeper than this inside the kept distance the guard drives the boat out; at the edge
 #: it only stops the way in.
-ESCAPE_DEPTH_M = 0.3
+ESCAPE_DEPTH_M = 0.1
+#: An escape ends this far outside the kept distance.
+ESCAPE_EXIT_M = 0.2
 #: Nearer the kept distance than this, a boat guidance steers into a zone goes round it.
 FOLLOW_BAND_M = 1.0
 #: Going round a zone, the boat keeps this far outside the kept distance ...
@@ -160,6 +164,7 @@ class CommandGuard:
         self.ticks = {"limit": 0, "round": 0, "escape": 0, "breach": 0}
         self._object = -1
         self._escape_since: float | None = None
+        self._escaping: int | None = None
         self._calmer_since: float | None = None
         self._breached: set[int] = set()
 
@@ -183,14 +188,19 @@ class CommandGuard:
             return self._set(t_s, "pass", None, command)
         speed, turn = _split(command)
         # Inside the kept distance: out, unless the plan's own command takes it out.
+        # An escape goes on until the boat is ESCAPE_EXIT_M outside the kept distance:
+        # let go at the edge, a pivot there turns it back in, the next tick escapes again.
         inside = [z for z in zones if z.margin_m < -ESCAPE_DEPTH_M or (
-            z.margin_m <= 0.0 and z.closing_mps > 0.05)]
+            z.margin_m <= 0.0 and z.closing_mps > 0.05) or (
+            z.obj.id == self._escaping and z.margin_m < ESCAPE_EXIT_M)]
         if inside:
             z = min(inside, key=lambda q: q.margin_m)
+            self._escaping = z.obj.id
             if self._moves_out(z, speed, nav):
                 return self._set(t_s, "escape", z, command)
             return self._escape(t_s, z, command, nav)
         self._escape_since = None
+        self._escaping = None
         # Near a zone guidance heads into (or drifting in beam-on): round its edge.
         heading = desired_rad if desired_rad is not None else _motion_rad(speed, nav)
         near = [z for z in zones if z.margin_m < FOLLOW_BAND_M and (
@@ -224,7 +234,10 @@ class CommandGuard:
         ref = heading if heading is not None else nav.heading_rad
         sides = (wrap_pi(away + 0.5 * math.pi), wrap_pi(away - 0.5 * math.pi))
         tangent = min(sides, key=lambda h: abs(wrap_pi(h - ref)))
-        radial = max(-1.0, min(1.0, 0.8 * (FOLLOW_AT_M - z.margin_m)))  # > 0: out
+        # > 0: out; more so while the boat closes faster than it could stop (it slips
+        # in sideways, turning or in the wind: only the bow turned out takes it away).
+        radial = max(-1.0, min(1.0, 0.8 * (FOLLOW_AT_M - z.margin_m)
+                               + 1.5 * max(0.0, z.closing_mps - z.allowed_mps)))
         hx = math.cos(tangent) + radial * ax
         hy = math.sin(tangent) + radial * ay
         target = math.atan2(hy, hx)

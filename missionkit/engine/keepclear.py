@@ -12,12 +12,16 @@ behaviours), the engine checks the stretch of the request ahead of the boat -
 from the boat to the active waypoint of a leg request, or to the point of an
 approach - against every keep-clear zone of the objects the world model knows.
 Zones that overlap, or leave less than :data:`PASSAGE_M` of water between them, are
-one obstacle (their enclosing circle): the boat goes round the group, not between.
+gone round as one (their enclosing circle) when a way round one of them would run into
+the other: the boat goes round the group, not between.
 When that stretch passes through a zone, the request is replaced by a detour:
 boat -> two points beside the zone, ``margin_m`` outside it, one radius before and
 one after it along the track -> the original target. Once the second point is passed
 the original request resumes; guidance takes its plan up on the leg the plan had
-reached (the plan's progress is not advanced by a detour).
+reached (the plan's progress is not advanced by a detour). A detour planned again round
+the same zone for the same goal keeps the side it chose first. A waypoint the zones
+leave no way to (inside one, or no metre nearer for :attr:`KeepClear.stall_s`) is given
+up: the plan goes on to the next, and :attr:`KeepClear.gave_up` says when.
 
 The filter is one stage of the control step's safety layer
 (:mod:`missionkit.control.safety`): it bends every request, the state's plan or an
@@ -29,6 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from missionkit.guidance.requests import ApproachPoint, FollowLegs, GuidanceRequest, TurnInPlace
 
@@ -78,10 +83,21 @@ class KeepClear:
         self.pivot_done_rad = math.radians(20.0)
         self._detour: _Detour | None = None
         self.detours = 0
-        #: Waypoints given up because a zone held them.
+        #: Waypoints given up because a zone held them or no way led there.
         self.skipped = 0
+        #: ``(t_s, waypoint index)`` of each waypoint given up.
+        self.gave_up: list[tuple[float, int]] = []
+        #: A waypoint not one metre nearer for this long is given up.
+        self.stall_s = 60.0
+        self._stall: tuple[object, float, float] | None = None
         #: Shortest time between two plans of a detour (see ``_new_on_the_way``).
         self.replan_s = 3.0
+        #: The side each zone is being gone round on (+1: the track passes it with the
+        #: zone to port), kept while the goal stays the same: a boat the sea pushes
+        #: about at a zone's edge, its goal dead behind the object, must not re-plan
+        #: round the other side every few seconds.
+        self._sides: dict[frozenset[int], int] = {}
+        self._sides_goal: XY | None = None
 
     @property
     def detouring(self) -> bool:
@@ -93,6 +109,12 @@ class KeepClear:
         if not self.rules or nav is None:
             return request
         boat = (nav.x_m, nav.y_m)
+        goal = _target_point(request, world)
+        if goal is not None:
+            self._give_up_unreachable(request, boat, goal, world)
+            if self._sides_goal is None or math.dist(goal, self._sides_goal) >= INTENT_SAME_M:
+                self._sides.clear()
+            self._sides_goal = goal
         det = self._detour
         if det is not None:
             if not _same_intent(det.original, request, world):
@@ -120,10 +142,10 @@ class KeepClear:
         target = _target_point(request, world)
         if target is None:
             return request
-        self._give_up_unreachable(request, boat, target, world)
         zone = self._first_conflict(boat, target, world)
         if zone is None:
             return request
+        zone = self._around(zone, boat, target, world)
         centre, clearance = zone.centre, zone.radius_m
         before, after = self._detour_points(boat, target, zone)
         exit_of = None
@@ -171,9 +193,24 @@ class KeepClear:
             if math.dist(zone.centre, target) < zone.radius_m and (
                 math.dist(boat, target) < zone.radius_m + self.reached_m
             ):
-                plan.progress.skip_waypoint(len(plan.waypoints) - 1)
-                self.skipped += 1
+                self._skip(plan, world)
                 return
+        # No way there: no metre nearer the waypoint for `stall_s` (the zones round it
+        # leave the boat going round in circles in this wind): give it up, say so.
+        key = (id(plan), plan.leg_index)
+        d = math.dist(boat, target)
+        if self._stall is None or self._stall[0] != key or d < self._stall[1] - 1.0:
+            self._stall = (key, d, world.t_s)
+        elif world.t_s - self._stall[2] > self.stall_s:
+            self._skip(plan, world)
+
+    def _skip(self, plan: Any, world: WorldModel) -> None:
+        waypoint = plan.leg_index + 1
+        plan.progress.skip_waypoint(len(plan.waypoints) - 1)
+        self.skipped += 1
+        self.gave_up.append((world.t_s, waypoint))
+        self._stall = None
+        self._detour = None
 
     def _pushed_in(self, det: _Detour, boat: XY, world: WorldModel) -> bool:
         """The boat is inside the zone its detour goes round (wind, current, a wide
@@ -212,28 +249,43 @@ class KeepClear:
         """The zones to bend round on the way to ``target``: every known object of a
         rule's colour (but ``skip``, and the target the state works on: its approach
         and its orbit are planned round its zone, and the command guard holds the
-        boat out of it), overlapping ones grouped; a group whose circle holds the
-        target is bent round object by object, and an object whose own zone holds the
-        target is left out (nothing to bend round then)."""
-        single = []
+        boat out of it), one zone each; an object whose zone holds the target is left
+        out (nothing to bend round then)."""
+        out = []
         for obj in world.obstacles():
             clearance = self._clearance.get(obj.colour) if obj.colour is not None else None
             if clearance is None or obj.id in skip or obj.id == world.target_id:
                 continue
-            single.append(Zone(frozenset((obj.id,)), (obj.x_m, obj.y_m),
-                               plan_distance_m(clearance, obj.sigma_m)))
-        out = []
-        for group in group_zones(single):
-            merged = enclosing_zone(group)
-            if target is None or math.dist(merged.centre, target) >= merged.radius_m:
-                out.append(merged)
-                continue
-            out.extend(z for z in group
-                       if target is None or math.dist(z.centre, target) >= z.radius_m)
+            zone = Zone(frozenset((obj.id,)), (obj.x_m, obj.y_m),
+                        plan_distance_m(clearance, obj.sigma_m))
+            if target is None or math.dist(zone.centre, target) >= zone.radius_m:
+                out.append(zone)
         return out
 
+    def _around(self, zone: Zone, boat: XY, target: XY, world: WorldModel) -> Zone:
+        """The zone a detour goes round: ``zone``, or its group's enclosing circle when a
+        way round ``zone`` alone would run into a neighbour that leaves no passage (and
+        the circle does not hold the goal or the boat)."""
+        zones = self.zones(world, target)
+        group = next((g for g in group_zones(zones) if zone in g), [zone])
+        if len(group) == 1:
+            return zone
+        before, after = self._detour_points(boat, target, zone)
+        legs = ((boat, before), (before, after), (after, target))
+        blocked = any(_segment_distance(z.centre, a, b)[1] < z.radius_m
+                      for z in group if z is not zone for a, b in legs)
+        if not blocked:
+            return zone
+        merged = enclosing_zone(group)
+        if math.dist(merged.centre, target) < merged.radius_m or (
+            math.dist(merged.centre, boat) < merged.radius_m
+        ):
+            return zone
+        return merged
+
     def _detour_points(self, boat: XY, target: XY, zone: Zone) -> tuple[XY, XY]:
-        """Points abeam of the zone on the side the track passes, before and after it."""
+        """Points abeam of the zone on the side the track passes, before and after it
+        (the side it was gone round on before, for the same goal; see ``_sides``)."""
         centre, radius = zone.centre, zone.radius_m
         dx, dy = target[0] - boat[0], target[1] - boat[1]
         length = math.hypot(dx, dy) or 1.0
@@ -242,8 +294,12 @@ class KeepClear:
         closest = (boat[0] + s * dx, boat[1] + s * dy)
         nx, ny = closest[0] - centre[0], closest[1] - centre[1]
         norm = math.hypot(nx, ny)
+        hand = 1 if tx * ny - ty * nx > 0.0 else -1
         if norm < 1e-6:  # dead ahead: leave it to port (pass on its starboard side)
-            nx, ny, norm = -ty, tx, 1.0
+            hand = 1
+        hand = self._sides.setdefault(zone.ids, hand)
+        if norm < 1e-6 or (tx * ny - ty * nx > 0.0) != (hand > 0):
+            nx, ny, norm = -ty * hand, tx * hand, 1.0
         k = (radius + self.margin_m) / norm
         side = (centre[0] + nx * k, centre[1] + ny * k)
         if s == 0.0:  # inside the zone: out to its edge first, square to the object

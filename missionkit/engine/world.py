@@ -370,8 +370,13 @@ class WorldModel:
         return any(t_s - t.last_detection_t_s <= SEEN_HOLD_S for t in self.open_tracks(colour))
 
     def lost(self, colour: str) -> float:
+        t = self.tracks.get(self.target_id) if self.target_id is not None else None
+        if t is not None and t.colour is not None and t.colour != colour:
+            # The tracker now calls the target another colour (a black ball a few
+            # frames took for yellow): it is gone as a target of this colour.
+            return math.inf
         if self.target_id is not None and (
-            (t := self.tracks.get(self.target_id)) is None or t.colour == colour
+            t is None or t.colour == colour
         ) and not math.isnan(self.target_last_detection_t_s):
             if t is not None and self.status_of(t) in DONE_STATUSES:
                 # The target turned out to be a ball already done (its track moved onto

@@ -129,3 +129,34 @@ def test_colours_without_a_rule_are_ignored_and_a_tracks_sigma_widens_the_zone()
     vague = TrackedObject(2, "black", 0.0, 0.0, sigma_m=2.0)  # capped at 1 m
     guard.filter(cmd, nav(-4.0, 0.0, 0.0, 0.1), world(vague), 0.0)
     assert guard.mode == "escape"  # 4 m < 3 + 0.3 + 1
+
+
+def test_an_escape_goes_on_until_the_boat_is_clear_of_the_edge() -> None:
+    guard = CommandGuard(RULES)
+    keep = keep_distance_m(3.0, 0.1)
+    # deep in, bow at the ball: escape (astern)
+    guard.filter(CtrlCommand(0.5, 0.0), nav(-(keep - 0.5), 0.0, 0.0, 0.3), world(), 0.0)
+    assert guard.mode == "escape"
+    # backed out to just inside the edge, not closing: an edge that is let go at once
+    # lets a pivot turn the boat back in; the escape holds till ESCAPE_EXIT_M out
+    still = nav(-(keep + 0.05), 0.0, 0.0, 0.0)
+    out = guard.filter(CtrlCommand(0.5, 0.0), still, world(), 0.1)
+    assert guard.mode == "escape" and isinstance(out, CtrlCommand) and out.speed < 0.0
+    # well out, heading away: the plan's own command goes to the thrusters again
+    cmd = CtrlCommand(0.2, 0.0)
+    assert guard.filter(cmd, nav(-(keep + 2.5), 0.0, 180.0, 0.0), world(), 0.2) is cmd
+
+
+def test_slipping_in_sideways_at_the_edge_the_bow_turns_out() -> None:
+    keep = keep_distance_m(3.0, 0.1)
+    # south of the ball, heading east along the edge (the tangent), guidance wanting
+    # north-east (into the zone); once slipping north toward the ball faster than it
+    # could stop, the guard turns the bow further out (to starboard, away from the ball)
+    def turn_when(sog: float) -> float:
+        guard = CommandGuard(RULES)
+        here = nav(-(keep + 0.3), 0.0, 90.0, sog, 0.0 if sog else 90.0)
+        out = guard.filter(CtrlCommand(0.6, 0.0), here, world(), 0.0,
+                           desired_rad=math.radians(45.0))
+        assert guard.mode == "round" and isinstance(out, CtrlCommand)
+        return out.turn
+    assert turn_when(0.8) > turn_when(0.0) + 0.3

@@ -96,3 +96,27 @@ def test_a_second_detour_on_the_same_plan_resumes_on_the_right_leg() -> None:
     w.update_nav(NavState(t_s=3.0, x_m=20.0, y_m=15.8, heading_rad=math.pi, sog_mps=1.0))
     assert kc.apply(path, w) is path
     assert plan.leg_index == 2  # nothing restarts the plan at its first lane
+
+
+def test_re_planned_round_the_same_object_the_detour_keeps_its_side() -> None:
+    # The goal dead behind the object: which side is a coin toss the first time, and
+    # must not flip when the sea moves the boat a few decimetres across the line.
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    ball = TrackedObject(1, "black", 50.0, 0.0)
+    w = world_at(30.0, 0.3, 0.0, ball)
+    first = kc.apply(LINE, w)
+    assert isinstance(first, FollowLegs)
+    side = math.copysign(1.0, first.waypoints[1][1])
+    for t, y in ((4.0, -0.4), (8.0, 0.6), (12.0, -0.8)):
+        kc._detour = None  # as after a push into the zone: planned afresh from here
+        w.t_s = t
+        w.update_nav(NavState(t_s=t, x_m=31.0, y_m=y, heading_rad=0.0, sog_mps=1.0))
+        again = kc.apply(LINE, w)
+        assert isinstance(again, FollowLegs)
+        assert math.copysign(1.0, again.waypoints[1][1]) == side
+    # a new goal: judged afresh
+    other = FollowLegs(waypoints=((0.0, 0.0), (100.0, -10.0)), speed_mps=1.5)
+    kc._detour = None
+    w.update_nav(NavState(t_s=13.0, x_m=31.0, y_m=0.5, heading_rad=0.0, sog_mps=1.0))
+    fresh = kc.apply(other, w)
+    assert isinstance(fresh, FollowLegs) and fresh.waypoints[1][1] < 0.0

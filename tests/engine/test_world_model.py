@@ -57,3 +57,21 @@ def test_targets_statuses_and_lost_time() -> None:
     assert math.isclose(w.lost("yellow"), 4.0)
     w.mark(1, "rescued")
     assert not w.seen("yellow") and w.count("rescued") == 1
+
+
+def test_a_target_the_tracker_now_calls_another_colour_is_lost_at_once() -> None:
+    # A black ball a few frames took for yellow: the approach locked it; once the
+    # tracker's colour vote turns back to black it is no yellow target any more, even
+    # with no other yellow ball to fall back on (which left `lost` NaN, the state stuck).
+    w = WorldModel()
+    w.t_s = 10.0
+    w.update_nav(NavState(t_s=10.0, x_m=0.0, y_m=0.0, heading_rad=0.0))
+    ghost = TrackedObject(4, "yellow", 8.0, 0.0, last_detection_t_s=10.0)
+    w.update_tracks([ghost])
+    w.lock(ghost)
+    assert w.lost("yellow") == 0.0
+    w.update_tracks([TrackedObject(4, "black", 8.0, 0.0, last_detection_t_s=10.0)])
+    assert w.lost("yellow") == math.inf
+    # a track without a colour yet is not a change of mind
+    w.update_tracks([TrackedObject(4, None, 8.0, 0.0, last_detection_t_s=10.0)])
+    assert not math.isinf(w.lost("yellow"))
