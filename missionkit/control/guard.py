@@ -243,10 +243,18 @@ class CommandGuard:
         target = math.atan2(hy, hx)
         err = wrap_pi(target - nav.heading_rad)
         if abs(err) > math.radians(70.0):
-            # Turn on the spot first, holding off the creep ahead toward the zone.
+            # Turn on the spot first, holding off the creep ahead toward the zone, and
+            # braking as hard as the limit would when it still comes in too fast.
             surge = nav.sog_mps * math.cos(nav.course_rad - nav.heading_rad)
-            return _join(command, max(-0.3, min(0.3, -surge)), max(-0.6, min(0.6, err)))
+            thrust = max(-0.3, min(0.3, -surge))
+            if z.bow_toward > 0.3:
+                thrust = min(thrust, self._cap(z))
+            elif z.bow_toward < -0.3:
+                thrust = max(thrust, -self._cap(z))
+            return _join(command, thrust, max(-0.6, min(0.6, err)))
         ahead = self.limits.speed_table.command_for(FOLLOW_SPEED_MPS)
+        if z.bow_toward > 0.3:  # still bow-in, coming in too fast: brake while turning
+            ahead = min(ahead, self._cap(z))
         return _join(command, ahead, max(-0.7, min(0.7, 1.2 * err)))
 
     # -- internals ---------------------------------------------------------------------
