@@ -88,11 +88,15 @@ def test_heading_into_a_zone_at_its_edge_the_boat_goes_round_it() -> None:
     keep = keep_distance_m(3.0, 0.1)
     # at the edge, south of the ball, bow 40 deg to starboard of it, guidance wanting
     # 20 deg (into the zone)
-    here = nav(-(keep + 0.3), 0.0, 40.0, 0.6)
+    here = nav(-(keep + 0.3), 0.0, 40.0, 0.2)
     out = guard.filter(CtrlCommand(0.7, -0.3), here, world(), 0.0,
                        desired_rad=math.radians(20.0))
     assert isinstance(out, CtrlCommand) and out.speed > 0.0  # it keeps moving ...
     assert out.turn > 0.3  # ... turning along the edge on the side it faces (starboard)
+    # the same, coming in faster than it could stop from 0.3 m: it brakes as it turns
+    fast = guard.filter(CtrlCommand(0.7, -0.3), nav(-(keep + 0.3), 0.0, 40.0, 0.6),
+                        world(), 0.05, desired_rad=math.radians(20.0))
+    assert isinstance(fast, CtrlCommand) and fast.speed < 0.0 and fast.turn > 0.3
     # turned out, guidance heading out again: the plan's command passes
     cmd = CtrlCommand(0.7, -0.2)
     out = guard.filter(cmd, nav(-(keep + 0.3), 0.0, 180.0, 0.6), world(), 0.1,
