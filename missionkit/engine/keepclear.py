@@ -254,7 +254,7 @@ class KeepClear:
         out = []
         for obj in world.obstacles():
             clearance = self._clearance.get(obj.colour) if obj.colour is not None else None
-            if clearance is None or obj.id in skip or obj.id == world.target_id:
+            if clearance is None or obj.id in skip or world.is_target(obj):
                 continue
             zone = Zone(frozenset((obj.id,)), (obj.x_m, obj.y_m),
                         plan_distance_m(clearance, obj.sigma_m))

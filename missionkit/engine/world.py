@@ -29,6 +29,9 @@ MARK_RADIUS_M = 3.0
 #: ... or within twice its own sigma, up to this (a camera-only track seen from 40 m
 #: sits metres off along the line of sight, and says so in its sigma).
 MARK_RADIUS_MAX_M = 6.0
+#: A track of the target's colour this close to where the locked target was last is
+#: the target itself under a new track id (see :meth:`WorldModel.is_target`).
+TARGET_SAME_M = 2.0
 #: The world model's trail keeps a point each time the boat moved this far (L1).
 TRAIL_STEP_M = 0.5
 #: `seen(c)` counts a track predicted through a dropout only this long after its last
@@ -136,6 +139,8 @@ class WorldModel:
         self.state_colour: str | None = None
         self.target_id: int | None = None
         self.target_last_detection_t_s: float = NAN
+        #: Where the locked target was last (x_m, y_m, colour), kept when its track goes.
+        self.target_at: tuple[float, float, str | None] | None = None
         self.desired_heading_rad: float | None = None
         self.state_entered_t_s = 0.0
         self.mission_started_t_s: float | None = None
@@ -158,6 +163,7 @@ class WorldModel:
         target = live.get(self.target_id) if self.target_id is not None else None
         if target is not None:
             self.target_last_detection_t_s = target.last_detection_t_s
+            self.target_at = (target.x_m, target.y_m, target.colour)
         places, landmarks = self.places, self.landmarks
         for t in live.values():
             if t.confirmed:
@@ -261,6 +267,7 @@ class WorldModel:
             self.places[track_id] = (track.x_m, track.y_m, track.colour, status)
         if self.target_id == track_id:
             self.target_id = None
+            self.target_at = None
 
     # -- target selection ----------------------------------------------------------------
 
@@ -294,6 +301,19 @@ class WorldModel:
     def lock(self, track: TrackedObject) -> None:
         self.target_id = track.id
         self.target_last_detection_t_s = track.last_detection_t_s
+        self.target_at = (track.x_m, track.y_m, track.colour)
+
+    def is_target(self, obj: TrackedObject) -> bool:
+        """Whether ``obj`` is the locked target: its track, or a track of its colour within
+        :data:`TARGET_SAME_M` of where it was last (the tracker renumbered a ball it lost
+        sight of for a moment, in the middle of an orbit, say)."""
+        if self.target_id is None:
+            return False
+        if obj.id == self.target_id:
+            return True
+        at = self.target_at
+        return at is not None and obj.colour == at[2] and (
+            math.hypot(obj.x_m - at[0], obj.y_m - at[1]) < TARGET_SAME_M)
 
     def distance_to(self, track: TrackedObject | None) -> float:
         nav = self.nav

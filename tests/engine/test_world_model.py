@@ -75,3 +75,20 @@ def test_a_target_the_tracker_now_calls_another_colour_is_lost_at_once() -> None
     # a track without a colour yet is not a change of mind
     w.update_tracks([TrackedObject(4, None, 8.0, 0.0, last_detection_t_s=10.0)])
     assert not math.isinf(w.lost("yellow"))
+
+
+def test_the_target_under_a_new_track_id_is_still_the_target() -> None:
+    # The tracker lost the ball in a dropout and took it up again as track 9: the
+    # orbit's legs round it must not be bent round it as if it were another ball.
+    w = WorldModel()
+    w.t_s = 5.0
+    ball = TrackedObject(4, "yellow", 20.0, 0.0, last_detection_t_s=5.0)
+    w.update_tracks([ball])
+    w.lock(ball)
+    again = TrackedObject(9, "yellow", 20.6, 0.4, last_detection_t_s=8.0)
+    w.update_tracks([again])
+    assert w.is_target(again)
+    assert not w.is_target(TrackedObject(10, "black", 20.6, 0.4))  # another colour
+    assert not w.is_target(TrackedObject(11, "yellow", 26.0, 0.0))  # another ball
+    w.mark(4, "rescued")
+    assert not w.is_target(again)
