@@ -8,7 +8,8 @@ REV (a commit, a tag, ``HEAD~3``) is checked out into a temporary git worktree; 
 runs in its own Python process, alternately, ``--runs`` times (the machine is shared and
 noisy: medians and their ratio are what count). Each run is one closed-loop simulated
 mission without the MCAP log; the figure is its real-time factor (simulated time over
-the loop's wall time, ``SimRun.realtime_factor``). The earlier tree is imported from the
+the loop's wall time, ``SimRun.realtime_factor``), and the same by the CPU time of the
+whole ``run_simulation`` call (loading included). The earlier tree is imported from the
 worktree ahead of the installed package, both ``missionkit`` and the built-in plugins,
 and runs its own mission, world and vessel files.
 """
@@ -27,16 +28,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 RUN_ONE = """
-import json, sys
+import json, sys, time
 try:
     from missionkit.simrun.run import run_simulation
 except ImportError:  # before the runtime/ split
     from missionkit.runtime import run_simulation
 import missionkit
 mission, world, vessel, seed = sys.argv[1:5]
+cpu0 = time.process_time()
 run = run_simulation(mission, world=world, vessel=vessel, seed=int(seed))
+cpu_s = time.process_time() - cpu0
 print(json.dumps({"rtf": run.realtime_factor, "sim_s": run.duration_s,
-                  "tree": missionkit.__file__}))
+                  "cpu_rtf": run.duration_s / cpu_s, "tree": missionkit.__file__}))
 """
 
 
@@ -85,7 +88,13 @@ def main(argv: list[str] | None = None) -> int:
         each = ", ".join(str(round(r["rtf"])) for r in side)
         print(f"  {name:<12} real-time factor median {med:7.0f}x  ({each}), "
               f"{side[0]['sim_s']:.1f} s simulated")
-    print(f"  ratio this / {args.rev}: {m_new / m_old:.3f}")
+    pairs = statistics.median(n["rtf"] / o["rtf"] for o, n in zip(old, new, strict=True))
+    print(f"  ratio this / {args.rev}: {m_new / m_old:.3f} (medians); "
+          f"{pairs:.3f} (median of the pairs' ratios)")
+    c_old = statistics.median(r["cpu_rtf"] for r in old)
+    c_new = statistics.median(r["cpu_rtf"] for r in new)
+    print(f"  by CPU time of the whole run (load, set-up, loop): {args.rev} {c_old:.0f}x, "
+          f"this tree {c_new:.0f}x, ratio {c_new / c_old:.3f}")
     return 0
 
 

@@ -8,12 +8,12 @@ control step hands guidance the plan's progress with the plan's request.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from py_trees.common import Status
 
 from missionkit.engine.behaviour import ActionBehaviour
+from missionkit.engine.sweep import SweepRejoin
 from missionkit.engine.world import Plan
 from missionkit.guidance.requests import (
     ApproachPoint,
@@ -103,68 +103,31 @@ class Lawnmower(LegsBehaviour):
 
     def start(self) -> None:
         super().start()
-        self.rejoin: FollowLegs | None = None
-        plan = self.plan
-        if plan.done:
-            return
-        nav = self.world.nav
-        if nav is None:
-            return
         from .lawnmower import lane_spacing
 
         spacing = lane_spacing(self.params) or 10.0
-        gap = planning.first_uncovered(plan.waypoints, self.world.trail,
-                                       max(self.near_m, spacing / 3.0))
-        if gap is None:
-            return
-        leg, along = gap
-        here = _position_on(plan.waypoints, plan.leg_index, (nav.x_m, nav.y_m))
-        if plan.progress.updates == 0:
-            # A sweep not yet begun starts at its start (joining the first lane half-way
-            # would leave its first stretch unswept), unless the boat is there already.
-            if math.dist(plan.waypoints[0], (nav.x_m, nav.y_m)) < 2.0 * self.near_m:
-                return
-        elif (leg, along) >= (plan.leg_index, here - self.near_m):
-            return  # the gap is ahead: the plan's own way gets there
-        (x0, y0), (x1, y1) = plan.waypoints[leg], plan.waypoints[leg + 1]
-        length = math.hypot(x1 - x0, y1 - y0)
-        back = max(0.0, along - 3.0)  # join a little before the gap, on the lane
-        join = (x0 + (x1 - x0) * back / length, y0 + (y1 - y0) * back / length)
-        if math.dist(join, (nav.x_m, nav.y_m)) < 1.0 or math.dist(join, (x1, y1)) < 1.0:
-            return
-        plan.progress.resume_at(leg)
-        self.rejoin = FollowLegs(
-            waypoints=((nav.x_m, nav.y_m), join, (x1, y1)),
-            victory_radius_m=self.param_or_default("victory_radius"),
+        self.rejoin = SweepRejoin(self.near_m)
+        message = self.rejoin.start(
+            self.world, self.plan, tolerance_m=max(self.near_m, spacing / 3.0),
             speed_mps=self.param_or_default("speed"),
-            lookahead_m=getattr(self.params, "lookahead", None),
-        )
-        self._join = (join, (x1 - x0) / length, (y1 - y0) / length)
-        self.feedback_message = f"back to the unswept part of lane leg {leg + 1}"
+            victory_radius_m=self.param_or_default("victory_radius"),
+            lookahead_m=getattr(self.params, "lookahead", None))
+        if message:
+            self.feedback_message = message
 
     def step(self) -> Status:
-        if self.rejoin is not None:
-            nav = self.world.nav
-            join, ux, uy = self._join
-            dx, dy = (nav.x_m - join[0], nav.y_m - join[1]) if nav is not None else (0.0, 0.0)
-            along, across = dx * ux + dy * uy, abs(-dx * uy + dy * ux)
-            if nav is not None and -self.near_m < along < 3.0 * self.near_m and (
-                across < self.near_m
-            ):
-                self.rejoin = None  # on the lane at the gap: the plan's own legs again
-            else:
-                self.world.active_plan = self.plan
-                self.request(self.rejoin)
-                self.feedback_message = "going back to the first unswept part"
-                return Status.RUNNING
+        rejoin = self.rejoin.request(self.world)
+        if rejoin is not None:
+            self.world.active_plan = self.plan
+            self.request(rejoin)
+            self.feedback_message = "going back to the first unswept part"
+            return Status.RUNNING
         return super().step()
 
     def retuned(self) -> None:
         super().retuned()
-        if self.rejoin is not None:
-            self.rejoin = dataclasses.replace(
-                self.rejoin, speed_mps=self.param_or_default("speed"),
-                victory_radius_m=self.param_or_default("victory_radius"))
+        self.rejoin.retune(self.param_or_default("speed"),
+                           self.param_or_default("victory_radius"))
 
     def points(self) -> list[XY]:
         from .lawnmower import lane_direction, lane_spacing
@@ -180,13 +143,6 @@ class Lawnmower(LegsBehaviour):
             p.start_corner - 1,
             p.margin,
         )
-
-
-def _position_on(waypoints: tuple[XY, ...], leg: int, point: XY) -> float:
-    """Metres along leg ``leg`` of the point's projection on it."""
-    (x0, y0), (x1, y1) = waypoints[leg], waypoints[leg + 1]
-    length = math.hypot(x1 - x0, y1 - y0) or 1.0
-    return ((point[0] - x0) * (x1 - x0) + (point[1] - y0) * (y1 - y0)) / length
 
 
 class Goto(ActionBehaviour):

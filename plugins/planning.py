@@ -163,30 +163,3 @@ def pass_by(ball: XY, course_rad: float, side: str, clearance_m: float) -> list[
     ]
 
 
-def first_uncovered(
-    waypoints: Sequence[XY], trail: Sequence[XY], tolerance_m: float, step_m: float = 1.0
-) -> tuple[int, float] | None:
-    """Where along a path the boat has not yet been: ``(leg, metres along it)`` of the
-    first point, walking the legs in order every ``step_m``, farther than
-    ``tolerance_m`` from every point of ``trail``; None when it has been everywhere."""
-    import numpy as np
-
-    if not trail:
-        return (0, 0.0)
-    track = np.asarray(trail, dtype=float)
-    for k in range(len(waypoints) - 1):
-        (x0, y0), (x1, y1) = waypoints[k], waypoints[k + 1]
-        length = math.hypot(x1 - x0, y1 - y0)
-        n = max(1, math.ceil(length / step_m))
-        s = np.linspace(0.0, length, n + 1)
-        ux, uy = (x1 - x0) / length, (y1 - y0) / length
-        pts = np.stack([x0 + s * ux, y0 + s * uy], axis=1)
-        near = np.zeros(len(pts), dtype=bool)
-        for chunk in range(0, len(track), 2048):  # bounded memory on long runs
-            part = track[chunk:chunk + 2048]
-            d2 = ((pts[:, None, :] - part[None, :, :]) ** 2).sum(axis=2)
-            near |= (d2 <= tolerance_m * tolerance_m).any(axis=1)
-        missing = np.flatnonzero(~near)
-        if missing.size:
-            return (k, float(s[missing[0]]))
-    return None

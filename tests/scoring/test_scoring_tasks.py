@@ -179,11 +179,14 @@ def _task2_world(path: Path) -> Path:
     def ball(i: int, colour: str, x: float, y: float, role: str) -> dict[str, Any]:
         return {"id": i, "colour": colour, "x_m": x, "y_m": y, "role": role}
 
+    # Gates 6 m wide, the narrowest the task2 layout draws: with the mission's 2 m
+    # keep-clear of black balls, a 5 m gate leaves the guard 0.1 m a side, and it holds
+    # the boat out of the gate rather than let it break a clearance.
     base["objects"] = [
-        ball(1, "black", 20.0, -2.5, "gate"), ball(2, "black", 20.0, 2.5, "gate"),
+        ball(1, "black", 20.0, -3.0, "gate"), ball(2, "black", 20.0, 3.0, "gate"),
         ball(3, "yellow", 50.0, 0.0, "obstacle"), ball(4, "yellow", 85.0, 0.0, "obstacle"),
         ball(5, "yellow", 120.0, 0.0, "obstacle"),
-        ball(6, "black", 150.0, -2.5, "gate"), ball(7, "black", 150.0, 2.5, "gate"),
+        ball(6, "black", 150.0, -3.0, "gate"), ball(7, "black", 150.0, 3.0, "gate"),
     ]
     path.write_text(yaml.safe_dump(base, sort_keys=False))
     return path

@@ -5,6 +5,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from missionkit.engine.behaviour import ActionBehaviour
+from missionkit.engine.sweep import SweepRejoin
 from missionkit.guidance.requests import FollowLegs
 from zoo_search import expanding_square, zigzag
 
@@ -15,6 +16,10 @@ class _Legs(ActionBehaviour):
     key = "legs"
 
     def points(self) -> list[tuple[float, float]]:
+        raise NotImplementedError
+
+    def swept_within(self) -> float:
+        """A turning point counts as swept when the boat came this near it."""
         raise NotImplementedError
 
     def start(self) -> None:
@@ -31,9 +36,20 @@ class _Legs(ActionBehaviour):
             turn_threshold_m=self.params.turn_threshold,
             heading_tolerance_rad=self.params.heading_tolerance,
         )
+        # Back to the first stretch not yet swept (the boat left the legs for an orbit,
+        # say), then on with the legs: the framework's sweep resume, as the lawnmower's.
+        self.rejoin = SweepRejoin()
+        self.rejoin.start(self.world, self.plan, tolerance_m=self.swept_within(),
+                          speed_mps=self.req.speed_mps,
+                          victory_radius_m=self.req.victory_radius_m)
 
     def step(self) -> Status:
         self.world.active_plan = self.plan  # y_e, x_e, arrived(n), path_done read this plan
+        rejoin = self.rejoin.request(self.world)
+        if rejoin is not None:
+            self.request(rejoin)
+            self.feedback_message = "back to the first stretch not yet swept"
+            return Status.RUNNING
         if self.plan.done:
             return Status.SUCCESS
         self.request(self.req)
@@ -50,9 +66,15 @@ class ExpandingSquare(_Legs):
     def points(self) -> list[tuple[float, float]]:
         return expanding_square.points(self.params)
 
+    def swept_within(self) -> float:
+        return max(3.0, self.params.spacing / 3.0)
+
 
 class Zigzag(_Legs):
     key = "zigzag"
 
     def points(self) -> list[tuple[float, float]]:
         return zigzag.points(self.params)
+
+    def swept_within(self) -> float:
+        return max(3.0, self.params.width / (2.0 * self.params.legs))
