@@ -216,6 +216,7 @@ def _worst_figure(result: CampaignResult) -> Figure:
     """``worst.png``: the map of each worst trial (the run report's, small), two a row."""
     from matplotlib.figure import Figure
 
+    from missionkit.reports.states import state_indices
     from missionkit.reports.trajectory import draw_trajectory
 
     worst = [t for t in worst_trials(result) if t.track_m]
@@ -224,8 +225,14 @@ def _worst_figure(result: CampaignResult) -> Figure:
     fig = Figure(figsize=(6.0 * ncol, 6.4 * nrow + 0.8), layout="constrained")
     axes = fig.subplots(nrow, ncol, squeeze=False)
     legend: dict[str, Any] = {}
-    for ax, t in zip(axes.flat, worst, strict=False):
-        for h in draw_trajectory(ax, trial_run(result, t), detail=False):
+    runs = [trial_run(result, t) for t in worst]
+    # One colour per state across the panels (each trial enters its states in its order).
+    states: list[str] = []
+    for run in runs:
+        states.extend(run.texts("state"))
+    labels = state_indices(states)[1]
+    for ax, t, run in zip(axes.flat, worst, runs, strict=False):
+        for h in draw_trajectory(ax, run, detail=False, state_labels=labels):
             legend.setdefault(h.get_label(), h)
         row = t.row
         status = "error" if row.get("error") else ("passed" if t.passed else "failed")

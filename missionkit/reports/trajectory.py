@@ -261,7 +261,8 @@ def _draw_changes(ax: Axes, run: RunFolder, x: np.ndarray, y: np.ndarray,
 
 
 def draw_trajectory(ax: Axes, run: RunFolder, *, circle_radius_m: float = CIRCLE_RADIUS_M,
-                    detail: bool = True) -> list[Any]:
+                    detail: bool = True,
+                    state_labels: Sequence[str] | None = None) -> list[Any]:
     """Draw the map of ``run`` on ``ax``; returns the legend handles (no legend drawn).
 
     The true track in the colour of the state the mission was in (INS track faint
@@ -281,7 +282,9 @@ def draw_trajectory(ax: Axes, run: RunFolder, *, circle_radius_m: float = CIRCLE
 
     fs = 7.0 if detail else 6.0
     states = run.texts("state")
-    _, labels = state_indices(states)
+    # Panels that share one legend (a campaign's worst trials) pass one label order,
+    # so a state has the same colour in each.
+    labels = list(state_labels) if state_labels is not None else state_indices(states)[1]
     colours = state_colours(labels)
     handles = _draw_paths(ax, run, detail, fs)
     handles += _draw_balls(ax, run, circle_radius_m, fs)

@@ -60,3 +60,27 @@ def test_the_page_draws_the_worst_trials_maps_and_boxes_the_trial_table(tmp_path
     page = (tmp_path / "report.html").read_text(encoding="utf-8")
     assert re.search(r'Every trial</h2>\s*<div class="scroll">\s*<table>', page)
     assert page.count("data:image/png;base64,") == 2
+
+
+def test_a_state_has_one_colour_in_every_worst_trials_panel() -> None:
+    # States not named S0, S1...: each trial numbers them in the order it enters them,
+    # and a panel of its own would colour `orbit` as another trial colours `sweep`.
+    from missionkit.campaigns.page import _worst_figure
+
+    track = [(float(i), 0.2 * i) for i in range(60)]
+    orders = ([(0.1, "ready", "sweep", "start"), (20.0, "sweep", "orbit", "seen(red)")],
+              [(0.1, "ready", "orbit", "start"), (20.0, "orbit", "sweep", "done")])
+    trials = [TrialResult({"trial": k, "seed": k, "passed": False, "duration_s": 60.0,
+                           "failures": "x", "error": ""}, track_m=track, objects=[],
+                          paths=[], transitions=list(tr))
+              for k, tr in enumerate(orders)]
+    result = CampaignResult("missions/zoo.yaml", "worlds/zoo.yaml",
+                            "vessels/iivc_catamaran.yaml", trials, 1.0, 1, "processes")
+    fig = _worst_figure(result)
+    colours = []
+    for ax in fig.axes:
+        lines = [ln for ln in ax.get_lines() if ln.get_zorder() == 4]
+        colours.append([ln.get_color() for ln in lines])
+    (ready_a, sweep_a, orbit_a), (ready_b, orbit_b, sweep_b) = colours[0], colours[1]
+    assert sweep_a == sweep_b and orbit_a == orbit_b and ready_a == ready_b
+    assert sweep_a != orbit_a
