@@ -19,7 +19,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SECTIONS = {
     "docs/missions.md": {"vocabulary": ["vocabulary", "--format", "markdown"]},
-    "docs/plugins.md": {"plugins": ["plugins", "--format", "markdown"]},
+    # Only the plugins that come with missionkit: a developer's installed third-party
+    # plugins (the zoo's) must not change the docs.
+    "docs/plugins.md": {"plugins": ["plugins", "--format", "markdown", "--builtin"]},
 }
 
 

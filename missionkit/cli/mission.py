@@ -153,6 +153,8 @@ def cmd_plugins(args: argparse.Namespace) -> int:
     from missionkit.mission.describe import declares_line, describe_plugin
 
     specs, errors = _registry().load_all()
+    if args.builtin:
+        specs = [s for s in specs if s.params.__module__.startswith("missionkit_plugins")]
     described = [describe_plugin(s) for s in specs]
     if args.format == "json":
         print(json.dumps({"plugins": described, "errors": errors}, indent=2))
@@ -221,6 +223,8 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser("plugins", help="list installed action plugins and their params")
     p.add_argument("--format", choices=("text", "json", "markdown"), default="text")
+    p.add_argument("--builtin", action="store_true",
+                   help="only the plugins that come with missionkit (missionkit_plugins)")
     p.set_defaults(func=cmd_plugins)
 
     p = sub.add_parser("vocabulary", help="list trigger names, functions, units and events")
