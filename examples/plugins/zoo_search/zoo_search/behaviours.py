@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import ModuleType
+
 from py_trees.common import Status
 
 from missionkit.engine.behaviour import ActionBehaviour
@@ -11,19 +13,15 @@ from zoo_search import expanding_square, zigzag
 
 
 class _Legs(ActionBehaviour):
-    """Follow a fixed list of turning points as one persisted plan."""
+    """Follow the turning points of an action module (its ``points(params)``) as one
+    persisted plan, resuming at the first stretch not yet swept (its
+    ``swept_within(params)``)."""
 
     key = "legs"
-
-    def points(self) -> list[tuple[float, float]]:
-        raise NotImplementedError
-
-    def swept_within(self) -> float:
-        """A turning point counts as swept when the boat came this near it."""
-        raise NotImplementedError
+    action: ModuleType
 
     def start(self) -> None:
-        pts = tuple(self.points())
+        pts = tuple(self.action.points(self.params))
         # The same key and points give the same plan: re-entering the state (after an
         # orbit, say) goes on from the leg left.
         self.plan = self.world.plan((self.key, pts), pts)
@@ -39,7 +37,8 @@ class _Legs(ActionBehaviour):
         # Back to the first stretch not yet swept (the boat left the legs for an orbit,
         # say), then on with the legs: the framework's sweep resume, as the lawnmower's.
         self.rejoin = SweepRejoin()
-        self.rejoin.start(self.world, self.plan, tolerance_m=self.swept_within(),
+        self.rejoin.start(self.world, self.plan,
+                          tolerance_m=self.action.swept_within(self.params),
                           speed_mps=self.req.speed_mps,
                           victory_radius_m=self.req.victory_radius_m)
 
@@ -62,19 +61,9 @@ class _Legs(ActionBehaviour):
 
 class ExpandingSquare(_Legs):
     key = "expanding_square"
-
-    def points(self) -> list[tuple[float, float]]:
-        return expanding_square.points(self.params)
-
-    def swept_within(self) -> float:
-        return max(3.0, self.params.spacing / 3.0)
+    action = expanding_square
 
 
 class Zigzag(_Legs):
     key = "zigzag"
-
-    def points(self) -> list[tuple[float, float]]:
-        return zigzag.points(self.params)
-
-    def swept_within(self) -> float:
-        return max(3.0, self.params.width / (2.0 * self.params.legs))
+    action = zigzag

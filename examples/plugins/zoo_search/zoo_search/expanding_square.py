@@ -7,9 +7,7 @@ square and the scorers treat it as a sweep) and the behaviour named by string.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
-from typing import Literal
 
 from pydantic import Field
 
@@ -19,17 +17,16 @@ from missionkit.engine.plugin import (
     CheckContext,
     Finding,
     Length,
-    Params,
     Point,
-    Speed,
     SweepsArea,
 )
 from zoo_search.geometry import expanding_square_points, inside
+from zoo_search.legs import LegsParams
 
 MIN_SPACING_M = 4.0  # a leg shorter than this is inside the boat's turning circle
 
 
-class ExpandingSquareParams(Params):
+class ExpandingSquareParams(LegsParams):
     """Legs of s, s, 2s, 2s, 3s, ... from the datum, each turning 90 deg to starboard."""
 
     centre: Point = Field(description="the datum: where the search starts")
@@ -39,26 +36,17 @@ class ExpandingSquareParams(Params):
         None, gt=0, description="sea width the sensors cover on one leg; default: the spacing"
     )
     first_course: Angle = Field(0.0, description="course of the first leg, clockwise from north")
-    speed: Speed | None = Field(None, gt=0, description="cruise speed; default: the mission's")
-    victory_radius: Length | None = Field(
-        None, gt=0, description="distance to go at which a leg is done; default: the mission's"
-    )
-    corners: Literal["none", "turn_in_place"] = Field(
-        "none", description="corner strategy at each turn, as in follow_path"
-    )
-    turn_threshold: Length = Field(
-        3.0, gt=0, description="with turn_in_place: distance to go at which the pivot starts"
-    )
-    heading_tolerance: Angle = Field(
-        math.radians(10.0),
-        gt=0,
-        description="with turn_in_place: heading error to the next leg that ends the pivot",
-    )
 
 
 def points(params: ExpandingSquareParams) -> list[tuple[float, float]]:
     c = params.centre
     return expanding_square_points((c.x, c.y), params.legs, params.spacing, params.first_course)
+
+
+def swept_within(params: ExpandingSquareParams) -> float:
+    """A turning point counts as swept when the boat came this near it (the sweep's
+    resume, :class:`missionkit.engine.sweep.SweepRejoin`)."""
+    return max(3.0, params.spacing / 3.0)
 
 
 def check(params: ExpandingSquareParams, ctx: CheckContext) -> Iterable[Finding]:

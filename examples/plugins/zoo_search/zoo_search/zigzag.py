@@ -4,53 +4,41 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from typing import Literal
 
 from pydantic import Field
 
 from missionkit.engine.plugin import (
     ActionSpec,
-    Angle,
     CheckContext,
     Finding,
     Length,
-    Params,
     Point,
-    Speed,
     SweepsArea,
 )
 from zoo_search.geometry import corridor, inside, zigzag_points
+from zoo_search.legs import LegsParams
 
 MIN_LEG_M = 6.0  # shorter diagonal legs are inside the boat's turning circle
 
 
-class ZigzagParams(Params):
+class ZigzagParams(LegsParams):
     """Diagonal legs between the two edges of a corridor round the line start-end."""
 
     start: Point = Field(description="start of the corridor's centre line")
     end: Point = Field(description="end of the corridor's centre line")
     width: Length = Field(20.0, gt=0, description="corridor width, edge to edge")
     legs: int = Field(6, ge=1, le=100, description="number of diagonal legs")
-    speed: Speed | None = Field(None, gt=0, description="cruise speed; default: the mission's")
-    victory_radius: Length | None = Field(
-        None, gt=0, description="distance to go at which a leg is done; default: the mission's"
-    )
-    corners: Literal["none", "turn_in_place"] = Field(
-        "none", description="corner strategy at each turn, as in follow_path"
-    )
-    turn_threshold: Length = Field(
-        3.0, gt=0, description="with turn_in_place: distance to go at which the pivot starts"
-    )
-    heading_tolerance: Angle = Field(
-        math.radians(10.0),
-        gt=0,
-        description="with turn_in_place: heading error to the next leg that ends the pivot",
-    )
 
 
 def points(params: ZigzagParams) -> list[tuple[float, float]]:
     s, e = params.start, params.end
     return zigzag_points((s.x, s.y), (e.x, e.y), params.width, params.legs)
+
+
+def swept_within(params: ZigzagParams) -> float:
+    """A turning point counts as swept when the boat came this near it (the sweep's
+    resume, :class:`missionkit.engine.sweep.SweepRejoin`)."""
+    return max(3.0, params.width / (2.0 * params.legs))
 
 
 def check(params: ZigzagParams, ctx: CheckContext) -> Iterable[Finding]:
