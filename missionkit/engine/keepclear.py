@@ -110,11 +110,14 @@ class KeepClear:
             return request
         boat = (nav.x_m, nav.y_m)
         goal = _target_point(request, world)
+        skipped = False
         if goal is not None:
-            self._give_up_unreachable(request, boat, goal, world)
+            skipped = self._give_up_unreachable(request, boat, goal, world)
             if self._sides_goal is None or math.dist(goal, self._sides_goal) >= INTENT_SAME_M:
                 self._sides.clear()
             self._sides_goal = goal
+        if skipped:
+            goal = _target_point(request, world)  # on to the plan's next waypoint
         det = self._detour
         if det is not None:
             if not _same_intent(det.original, request, world):
@@ -139,7 +142,7 @@ class KeepClear:
                         return det.pivot
                     det.pivot = None
                 return det.request
-        target = _target_point(request, world)
+        target = goal
         if target is None:
             return request
         zone = self._first_conflict(boat, target, world)
@@ -180,21 +183,22 @@ class KeepClear:
         return pivot or detour
 
     def _give_up_unreachable(self, request: GuidanceRequest, boat: XY, target: XY,
-                             world: WorldModel) -> None:
+                             world: WorldModel) -> bool:
         """A waypoint of the plan inside a keep-clear zone cannot be reached (the guard
         keeps the boat out): once the boat is as near it as the zone lets it, count it
-        reached and go on to the next (a lane's end beside an obstacle, say)."""
+        reached and go on to the next (a lane's end beside an obstacle, say). True when
+        it gave one up."""
         plan = world.active_plan
         if not isinstance(request, FollowLegs) or plan is None or (
             plan.waypoints != request.waypoints or plan.done
         ):
-            return
+            return False
         for zone in self.zones(world, None):
             if math.dist(zone.centre, target) < zone.radius_m and (
                 math.dist(boat, target) < zone.radius_m + self.reached_m
             ):
                 self._skip(plan, world)
-                return
+                return True
         # No way there: no metre nearer the waypoint for `stall_s` (the zones round it
         # leave the boat going round in circles in this wind): give it up, say so.
         key = (id(plan), plan.leg_index)
@@ -203,6 +207,8 @@ class KeepClear:
             self._stall = (key, d, world.t_s)
         elif world.t_s - self._stall[2] > self.stall_s:
             self._skip(plan, world)
+            return True
+        return False
 
     def _skip(self, plan: Any, world: WorldModel) -> None:
         waypoint = plan.leg_index + 1
