@@ -68,6 +68,8 @@ MISSIONS: tuple[Entry, ...] = (
     Entry("operator_events", "zoo_open", "generic"),
     Entry("square_search", "zoo_search_red", "task3"),
     Entry("zigzag_sweep", "zoo_search_red", "task3"),
+    # written after the others, on nobody's tuning: survey, keep-clear, hold, home
+    Entry("survey_hold", "zoo_survey_buoys", "generic"),
 )
 
 
