@@ -103,7 +103,7 @@ class Lawnmower(LegsBehaviour):
 
     def start(self) -> None:
         super().start()
-        from .lawnmower import lane_spacing
+        from .lawnmower import _declares, lane_spacing
 
         spacing = lane_spacing(self.params) or 10.0
         self.rejoin = SweepRejoin(self.near_m)
@@ -111,7 +111,8 @@ class Lawnmower(LegsBehaviour):
             self.world, self.plan, tolerance_m=max(self.near_m, spacing / 3.0),
             speed_mps=self.param_or_default("speed"),
             victory_radius_m=self.param_or_default("victory_radius"),
-            lookahead_m=getattr(self.params, "lookahead", None))
+            lookahead_m=getattr(self.params, "lookahead", None),
+            sweep=_declares(self.params)[0])
         if message:
             self.feedback_message = message
 
@@ -120,7 +121,9 @@ class Lawnmower(LegsBehaviour):
         if rejoin is not None:
             self.world.active_plan = self.plan
             self.request(rejoin)
-            self.feedback_message = "going back to the first unswept part"
+            self.feedback_message = ("to a part of the area not yet seen"
+                                     if self.rejoin.finishing
+                                     else "going back to the first unswept part")
             return Status.RUNNING
         return super().step()
 

@@ -163,6 +163,11 @@ class KeepClear:
             points = (boat, before, target) if math.dist(boat, before) > 0.5 else (
                 before, target)
             after = target
+        elif _behind(before, boat, target):
+            # Abeam of the zone already (the boat came out of it, or a new goal starts
+            # beside it): on round it, not back to a point behind the boat, which would
+            # turn it about at the zone's edge and into the zone again.
+            points = (boat, after, target)
         elif math.dist(boat, before) > 0.5:
             points = (boat, before, after, target)
         else:
@@ -343,6 +348,12 @@ def _same_intent(a: GuidanceRequest, b: GuidanceRequest, world: WorldModel) -> b
 def _leaving(boat: XY, target: XY, centre: XY) -> bool:
     return (target[0] - boat[0]) * (boat[0] - centre[0]) + (
         target[1] - boat[1]) * (boat[1] - centre[1]) > 0.0
+
+
+def _behind(point: XY, boat: XY, target: XY) -> bool:
+    """``point`` lies behind the boat on its way to ``target``."""
+    return (point[0] - boat[0]) * (target[0] - boat[0]) + (
+        point[1] - boat[1]) * (target[1] - boat[1]) < 0.0
 
 
 def _short_of(target: XY, boat: XY, after: XY) -> bool:

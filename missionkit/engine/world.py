@@ -66,6 +66,10 @@ class Plan:
             (:class:`~missionkit.guidance.path.LegProgress`), which only guidance
             advances; the control step hands it to the autopilot with the plan's
             request.
+        finishing: Set by the plan's owner while it has work left after the last leg
+            (a sweep going back for the gaps its detours left,
+            :class:`~missionkit.engine.sweep.SweepRejoin`): the plan is not
+            :attr:`done` (nor ``path_done``) till it is cleared.
     """
 
     key: object
@@ -73,6 +77,7 @@ class Plan:
     first_numbered: int = 0
     progress: LegProgress = field(default_factory=LegProgress)
     numbered: tuple[int, ...] | None = None
+    finishing: bool = False
 
     @property
     def leg_index(self) -> int:
@@ -86,8 +91,8 @@ class Plan:
 
     @property
     def done(self) -> bool:
-        """The last waypoint has been reached."""
-        return self.progress.done
+        """The last waypoint has been reached, and the owner has nothing left to do."""
+        return self.progress.done and not self.finishing
 
     def restart(self) -> None:
         """Start the plan over from its first leg (an action's ``resume: false``)."""
@@ -328,13 +333,13 @@ class WorldModel:
         """|cross-track error| of the active plan's leg, as guidance computed it at its
         last step on the plan (NaN while guidance is not on the plan: a detour, say)."""
         plan = self.active_plan
-        return NAN if plan is None or plan.done else abs(plan.progress.cross_m)
+        return NAN if plan is None or plan.progress.done else abs(plan.progress.cross_m)
 
     @property
     def x_e(self) -> float:
         """Distance still to go along the active leg, as guidance computed it."""
         plan = self.active_plan
-        return NAN if plan is None or plan.done else plan.progress.to_go_m
+        return NAN if plan is None or plan.progress.done else plan.progress.to_go_m
 
     @property
     def d_ball(self) -> float:

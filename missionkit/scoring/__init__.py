@@ -7,13 +7,15 @@ targets circled, holds, sweep coverage, geofence, time limit) and returns a
 :class:`TaskScore` (passed, a flat table of figures, the reasons for failing). The
 geometry (hull clearance, circles round a ball, gate crossings, sides of passing) is
 in :mod:`missionkit.scoring.geometry`, the sweep coverage in
-:mod:`missionkit.scoring.coverage` (:func:`sweep_coverage`, pure, for the simulator
-too). This package reads missions but never imports the engine or the runtime.
+:mod:`missionkit.mission.coverage` (:func:`sweep_coverage`, pure: the simulator's
+summary and the sweeps' own gap search use it too). This package reads missions but
+never imports the engine or the runtime.
 """
+
+from missionkit.mission.coverage import sweep_coverage
 
 from .checks import MIN_COVERAGE, CheckResult, check_mission
 from .common import TaskScore
-from .coverage import sweep_coverage
 from .record import Ball, PlannedPath, RunRecord, ScoringError, load_run, record_from_run
 from .score import TASKS, score_generic, score_run, with_mission_checks
 from .task1 import score_task1

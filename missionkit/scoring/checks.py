@@ -23,7 +23,7 @@ naming the ball or the state, the distance and the time).
   the state (the hold point is the declared one, else the true position at the tick
   the state was entered).
 - :func:`coverage_check`: per sweep (``SweepsArea``), the share of its area that came
-  within footprint / 2 of the true track (:func:`~missionkit.scoring.coverage.
+  within footprint / 2 of the true track (:func:`~missionkit.mission.coverage.
   sweep_coverage`); below :data:`MIN_COVERAGE` fails when the run completed.
 - :func:`geofence_check`: every stretch of the true track outside the geofence.
 - :func:`time_check`: completed, and within the time limit.
@@ -37,10 +37,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from missionkit.mission.coverage import distance_to_boundary_m, inside_polygon, sweep_coverage
 from missionkit.mission.model import Mission
 
 from .common import Figure, completion_failures
-from .coverage import distance_to_boundary_m, inside_polygon, sweep_coverage
 from .geometry import CIRCLE_RADIUS_M, stretches, winding
 from .mission_info import geofence, holds, keep_clear_rules, sweeps, target_rules, time_limit_s
 from .record import RunRecord

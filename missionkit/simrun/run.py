@@ -430,7 +430,7 @@ def _coverage(run: SimRun, mission: Mission) -> dict[str, float]:
     """Each declared sweep's covered share (states sharing one area counted once)."""
     import numpy as np
 
-    from missionkit.scoring.coverage import sweep_coverage
+    from missionkit.mission.coverage import sweep_coverage
 
     states: dict[tuple[Any, ...], list[str]] = {}
     found: dict[tuple[Any, ...], SweepsArea] = {}

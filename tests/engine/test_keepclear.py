@@ -120,3 +120,22 @@ def test_re_planned_round_the_same_object_the_detour_keeps_its_side() -> None:
     w.update_nav(NavState(t_s=13.0, x_m=31.0, y_m=0.5, heading_rad=0.0, sog_mps=1.0))
     fresh = kc.apply(other, w)
     assert isinstance(fresh, FollowLegs) and fresh.waypoints[1][1] < 0.0
+
+
+def test_abeam_of_a_zone_the_detour_goes_on_round_it_not_back_behind_the_boat() -> None:
+    # The boat just came out of the zone beside a ball (or a new goal starts there) and
+    # its way on clips the zone: the detour goes on round the zone from where the boat
+    # is. A point "before" the zone would lie behind the boat: it would pivot about at
+    # the zone's edge, drift in, get a way out, and do it again (a livelock seen when a
+    # sweep went back for a gap from beside a ball).
+    kc = KeepClear([KeepClearRule("black", 3.0)])
+    ball = TrackedObject(1, "black", 50.0, 5.4)
+    w = world_at(50.0, 0.9, 0.6, ball)
+    zone = kc.zones(w)[0]
+    assert zone.radius_m < math.dist((50.0, 0.9), (50.0, 5.4))  # outside the zone
+    req = kc.apply(ApproachPoint(60.0, 8.0, 1.5), w)
+    assert isinstance(req, FollowLegs)  # no pivot: the boat already points the right way
+    boat, after, target = req.waypoints
+    assert boat == (50.0, 0.9) and target == (60.0, 8.0)
+    ahead = (after[0] - 50.0) * 10.0 + (after[1] - 0.9) * 7.1
+    assert ahead > 0.0 and math.dist(after, (50.0, 5.4)) >= zone.radius_m

@@ -35,19 +35,23 @@ class _Legs(ActionBehaviour):
             heading_tolerance_rad=self.params.heading_tolerance,
         )
         # Back to the first stretch not yet swept (the boat left the legs for an orbit,
-        # say), then on with the legs: the framework's sweep resume, as the lawnmower's.
+        # say), then on with the legs, then to whatever part of the declared area the
+        # boat has not yet seen: the framework's sweep resume, as the lawnmower's.
         self.rejoin = SweepRejoin()
         self.rejoin.start(self.world, self.plan,
                           tolerance_m=self.action.swept_within(self.params),
                           speed_mps=self.req.speed_mps,
-                          victory_radius_m=self.req.victory_radius_m)
+                          victory_radius_m=self.req.victory_radius_m,
+                          sweep=self.action.declares(self.params)[0])
 
     def step(self) -> Status:
         self.world.active_plan = self.plan  # y_e, x_e, arrived(n), path_done read this plan
         rejoin = self.rejoin.request(self.world)
         if rejoin is not None:
             self.request(rejoin)
-            self.feedback_message = "back to the first stretch not yet swept"
+            self.feedback_message = ("to a part of the area not yet seen"
+                                     if self.rejoin.finishing
+                                     else "back to the first stretch not yet swept")
             return Status.RUNNING
         if self.plan.done:
             return Status.SUCCESS

@@ -1,5 +1,9 @@
 """Polygons on a track: the share of a sweep's area the track covered, and geofence tests.
 
+What a ``SweepsArea`` promises, measured once: the scorers judge the true track with
+:func:`sweep_coverage`, the sweeps look for their own gaps on the navigated trail with
+:func:`uncovered_cells`.
+
 :func:`sweep_coverage` is a pure function of arrays (no run, no mission), so the
 simulator's summary can call it as the scorers do. It rasterises the area: cells of
 ``cell_m`` whose centres lie inside the polygon (even-odd rule) are the area; a cell is
@@ -19,10 +23,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["distance_to_boundary_m", "inside_polygon", "sweep_coverage"]
+__all__ = [
+    "CoverageGrid",
+    "coverage_grid",
+    "distance_to_boundary_m",
+    "inside_polygon",
+    "sweep_coverage",
+    "uncovered_cells",
+]
 
 XY = tuple[float, float]
 
@@ -119,6 +131,43 @@ def sweep_coverage(
             is not a positive number, a track not of shape ``(n, 2)``, or an area
             smaller than one cell.
     """
+    grid = coverage_grid(track_xy, area, footprint_m, cell_m)
+    return float(np.count_nonzero(grid.covered & grid.inside)) / int(grid.inside.sum())
+
+
+def uncovered_cells(
+    track_xy: np.ndarray,
+    area: Sequence[XY] | np.ndarray,
+    footprint_m: float,
+    cell_m: float = 1.0,
+) -> np.ndarray:
+    """Centres ``(x, y)`` of the area's cells not yet within ``footprint_m / 2`` of the
+    track, shape ``(k, 2)``: where a sweep still has to go (:class:`~missionkit.engine.
+    sweep.SweepRejoin`). Arguments and errors as :func:`sweep_coverage`."""
+    grid = coverage_grid(track_xy, area, footprint_m, cell_m)
+    rows, cols = np.nonzero(grid.inside & ~grid.covered)
+    return np.column_stack((grid.cx[rows], grid.cy[cols]))
+
+
+@dataclass(frozen=True, slots=True)
+class CoverageGrid:
+    """The raster of :func:`coverage_grid`: cell centres ``cx`` (rows, x) and ``cy``
+    (columns, y), and per cell whether it lies inside the area and was covered."""
+
+    cx: np.ndarray
+    cy: np.ndarray
+    inside: np.ndarray
+    covered: np.ndarray
+
+
+def coverage_grid(
+    track_xy: np.ndarray,
+    area: Sequence[XY] | np.ndarray,
+    footprint_m: float,
+    cell_m: float = 0.5,
+) -> CoverageGrid:
+    """The area's cells, and which of them came within ``footprint_m / 2`` of the
+    track (arguments and errors as :func:`sweep_coverage`)."""
     if not (math.isfinite(footprint_m) and footprint_m > 0.0):
         raise ValueError(f"footprint_m must be a positive number, got {footprint_m!r}")
     if not (math.isfinite(cell_m) and cell_m > 0.0):
@@ -139,18 +188,16 @@ def sweep_coverage(
     cx = x0 + (np.arange(rows) + 0.5) * cell_m
     cy = y0 + (np.arange(cols) + 0.5) * cell_m
     inside = inside_polygon(cx[:, None], cy[None, :], poly)
-    total = int(inside.sum())
-    if total == 0:
+    if not inside.any():
         raise ValueError(f"the area is smaller than one {cell_m:g} m cell")
-    if len(track) == 0:
-        return 0.0
+    nothing = CoverageGrid(cx, cy, inside, np.zeros_like(inside))
 
     points = _filled(track, cell_m / 2.0)
     near = ((points[:, 0] > x0 - reach) & (points[:, 0] < x1 + reach)
             & (points[:, 1] > y0 - reach) & (points[:, 1] < y1 + reach))
     points = points[near]
     if len(points) == 0:
-        return 0.0
+        return nothing
     # One point per 1/4-cell square: a boat holding still adds nothing new.
     _, first = np.unique(np.floor(points / (cell_m / 4.0)).astype(np.int64), axis=0,
                          return_index=True)
@@ -174,4 +221,4 @@ def sweep_coverage(
     diff = np.bincount(row * width + c0, minlength=rows * width) - np.bincount(
         row * width + c1 + 1, minlength=rows * width)
     covered = np.cumsum(diff.reshape(rows, width), axis=1)[:, :cols] > 0
-    return float(np.count_nonzero(covered & inside)) / total
+    return CoverageGrid(cx, cy, inside, covered)
