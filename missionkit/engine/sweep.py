@@ -262,13 +262,13 @@ class _Gaps:
         zones = world.keep_clear_zones()
         for i in order[:64]:  # the nearest that can be seen from outside every zone
             cell = (float(left[i, 0]), float(left[i, 1]))
-            goal = self._viewpoint(cell, boat, zones)
-            if goal is None:
+            view = self._viewpoint(cell, boat, zones)
+            if view is None:
                 self.given_up.append(cell)  # no place outside the zones sees it
                 continue
-            run_s = math.dist(boat, goal) / max(speed_mps, 0.3)
-            self.way = (boat, goal, cell, world.t_s + 2.0 * run_s + GAP_SLACK_S)
-            return (boat, goal)
+            run_s = math.dist(boat, view) / max(speed_mps, 0.3)
+            self.way = (boat, view, cell, world.t_s + 2.0 * run_s + GAP_SLACK_S)
+            return (boat, view)
         return None
 
     def _viewpoint(self, cell: XY, boat: XY, zones: list[Zone]) -> XY | None:

@@ -91,7 +91,7 @@ def _done_plan(w: WorldModel) -> object:
 def test_uncovered_cells_are_the_scorers_measure() -> None:
     left = uncovered_cells(DRIVEN, BOX, 12.0, 1.0)
     assert len(left) and (left[:, 0] < 15.0).all() and (left[:, 1] > 11.0).all()
-    assert len(uncovered_cells(DRIVEN + [(0.0, 15.0)], BOX, 12.0, 1.0)) == 0
+    assert len(uncovered_cells([*DRIVEN, (0.0, 15.0)], BOX, 12.0, 1.0)) == 0
 
 
 def test_a_sweep_goes_back_for_the_part_of_its_area_not_seen_before_it_is_done() -> None:
