@@ -114,11 +114,14 @@ class Orbit(_TargetLegs):
         centre = (target.x_m, target.y_m)
         if p.direction == "auto":
             plan = self.world.last_plan
-            if plan is not None:
+            boat = (nav.x_m, nav.y_m)
+            if plan is not None and planning.distance_to_segment(boat, *plan.leg()) < 10.0:
                 a, b = plan.leg()
                 clockwise = planning.side_of(centre, a, b) > 0  # ball right of the path
             else:
-                clockwise = planning.side_of(centre, (nav.x_m, nav.y_m), (
+                # Off the interrupted path (it went back to a leg behind, or there is
+                # none): the way round the boat turns least for, from its heading.
+                clockwise = planning.side_of(centre, boat, (
                     nav.x_m + math.cos(nav.heading_rad), nav.y_m + math.sin(nav.heading_rad)
                 )) > 0
         else:

@@ -5,7 +5,8 @@ the state before locked, else the nearest open ball of `colour`), the last
 waypoint `overlap` (30 deg) past the bearing the boat came from, so the track has
 wound once around the ball by the time the last waypoint counts as reached (within
 the victory radius, short of it). `direction: auto` goes anticlockwise when the ball
-lies left of the interrupted path and clockwise when right (paper S4). When the last waypoint is
+lies left of the interrupted path and clockwise when right (paper S4); a boat more
+than 10 m off that path's leg goes the way its heading turns least. When the last waypoint is
 reached (`arrived(5)` for 5 points) the ball is marked `mark` (default
 `rescued`) and is never chased again.
 """
@@ -43,7 +44,8 @@ class OrbitParams(Underway):
     direction: Literal["auto", "clockwise", "anticlockwise"] = Field(
         "auto",
         description="`auto`: anticlockwise when the ball is left of the path, clockwise "
-        "when right (paper S4)",
+        "when right (paper S4); more than 10 m off the path, the way the boat's heading "
+        "turns least",
     )
     mark: Literal["rescued", "passed", "visited"] = Field(
         "rescued", description="status the ball gets when the orbit closes"

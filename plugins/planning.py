@@ -90,6 +90,15 @@ def side_of(point: XY, a: XY, b: XY) -> float:
     return (-(point[0] - a[0]) * dy + (point[1] - a[1]) * dx) / length
 
 
+def distance_to_segment(point: XY, a: XY, b: XY) -> float:
+    """Distance from ``point`` to the segment a-b."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    f = 0.0 if length2 == 0.0 else min(1.0, max(0.0, (
+        (point[0] - a[0]) * dx + (point[1] - a[1]) * dy) / length2))
+    return math.hypot(point[0] - (a[0] + f * dx), point[1] - (a[1] + f * dy))
+
+
 def orbit(
     centre: XY, radius_m: float, n: int, start_bearing_rad: float, clockwise: bool,
     overlap_rad: float = 0.0,

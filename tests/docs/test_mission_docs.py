@@ -84,7 +84,8 @@ def test_vocabulary_is_in_the_guide() -> None:
 def test_every_plugin_param_is_in_the_plugin_guide() -> None:
     text = PLUGINS.read_text(encoding="utf-8")
     specs, _ = Registry.discover().load_all()
-    for spec in specs:
+    # missionkit's own (a developer's venv may hold the zoo's example plugins too)
+    for spec in (s for s in specs if s.params.__module__.startswith("missionkit_plugins")):
         assert f"### `{spec.name}`" in text
         for name in spec.params.model_fields:
             assert f"| `{name}` |" in text
