@@ -19,6 +19,7 @@ import base64
 import json
 import logging
 import math
+import os
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -253,6 +254,19 @@ class OnboardMcapSink:
         if topic not in self._ch:
             raise ValueError(f"traffic: unknown link {link!r} (mqtt or mavlink)")
         self._guard(topic, write)
+
+    def sync(self) -> None:
+        """Finish the open chunk, write it out and fsync the file, so a kill or a power
+        cut loses nothing written before (the file then lacks only its footer)."""
+        def write() -> None:
+            self._writer.flush()
+            fd = os.open(self.path, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+
+        self._guard("sync", write)
 
     def close(self) -> None:
         """Finish the file (idempotent)."""

@@ -22,6 +22,7 @@ import json
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from struct import error as struct_error
 from typing import Any
 
 from missionkit.guidance.state import NavState
@@ -92,6 +93,7 @@ class RunLogFile:
         schemas: Schema name per topic (also for channels without messages).
         metadata: MCAP metadata records by name.
         attachments: Attachment data by name (``mission.yaml``...).
+        truncated: See below.
     """
 
     path: Path
@@ -99,6 +101,9 @@ class RunLogFile:
     schemas: dict[str, str] = field(default_factory=dict)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     attachments: dict[str, bytes] = field(default_factory=dict)
+    #: The file had no footer (the writer was killed): what was read is every whole
+    #: record before the cut; ``mcap recover`` rewrites such a file whole.
+    truncated: bool = False
 
     def counts(self) -> dict[str, int]:
         """Number of messages per topic (0 for a channel without messages)."""
@@ -214,7 +219,7 @@ def _message(name: str, data: bytes, where: str) -> dict[str, Any]:
 
 
 def read_run(path: str | Path, *, decode_protobuf: bool = False,
-             topics: Iterable[str] | None = None) -> RunLogFile:
+             topics: Iterable[str] | None = None, truncated_ok: bool = False) -> RunLogFile:
     """Read a run log.
 
     Args:
@@ -222,10 +227,13 @@ def read_run(path: str | Path, *, decode_protobuf: bool = False,
         decode_protobuf: Decode Foxglove's protobuf messages (else raw bytes).
         topics: Read only these topics' messages (all if None; ``schemas``, metadata
             and attachments are always read whole).
+        truncated_ok: Read a file without a footer (a run killed or cut off by power
+            loss) to its last whole record, with :attr:`RunLogFile.truncated` set,
+            instead of refusing it.
 
     Raises:
-        McapReadError: Missing, empty, truncated or not an MCAP file, or a message that
-            does not decode.
+        McapReadError: Missing, empty, truncated (unless ``truncated_ok``) or not an
+            MCAP file, or a message that does not decode.
     """
     p = Path(path)
     if not p.exists():
@@ -244,11 +252,21 @@ def read_run(path: str | Path, *, decode_protobuf: bool = False,
         raise McapReadError(f"{p}: empty file")
     if head != _MAGIC:
         raise McapReadError(f"{p}: not an MCAP file (it does not start with the MCAP magic)")
+    wanted = None if topics is None else list(topics)
     if tail != _MAGIC:
-        raise McapReadError(f"{p}: truncated MCAP file ({size} bytes, no footer: the writer "
-                            "did not finish)")
+        if not truncated_ok:
+            raise McapReadError(
+                f"{p}: truncated MCAP file ({size} bytes, no footer: the writer did not "
+                f"finish); `mcap recover {p} -o recovered.mcap` rewrites it whole")
+        try:
+            return _read_truncated(p, decode_protobuf, wanted)
+        except McapReadError:
+            raise
+        except Exception as exc:
+            raise McapReadError(f"{p}: unreadable MCAP file: {type(exc).__name__}: "
+                                f"{exc}") from None
     try:
-        return _read(p, decode_protobuf, None if topics is None else list(topics))
+        return _read(p, decode_protobuf, wanted)
     except McapReadError:
         raise
     except Exception as exc:
@@ -280,29 +298,80 @@ def _read(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFil
         # reader); each topic is sorted by log time below
         for schema, channel, message in reader.iter_messages(topics=topics,
                                                              log_time_order=False):
-            name = schema.name if schema is not None else ""
-            out.schemas.setdefault(channel.topic, name)
-            enc = channel.message_encoding
-            where = f"{p}: {channel.topic} at {message.log_time} ns"
-            data: Any
-            if enc == "json":
-                try:
-                    data = json.loads(message.data)
-                except ValueError as exc:
-                    raise McapReadError(f"{where}: bad JSON: {exc}") from None
-            elif name in _FLAT:
-                data = _flat(name, message.data, where)
-            elif name in _MESSAGES and enc == "protobuf":
-                data = _message(name, message.data, where)
-            elif decoder is not None and enc == "protobuf" and schema is not None:
-                fn = decoders.get(schema.id)
-                if fn is None:
-                    fn = decoders[schema.id] = decoder.decoder_for(enc, schema)
-                data = fn(message.data)
-            else:
-                data = bytes(message.data)
-            out.messages.setdefault(channel.topic, []).append(
-                LoggedMessage(message.log_time, name, enc, data))
+            _add(out, schema, channel, message, decoder, decoders)
+    for msgs in out.messages.values():
+        msgs.sort(key=_log_time)
+    return out
+
+
+def _add(out: RunLogFile, schema: Any, channel: Any, message: Any, decoder: Any,
+         decoders: dict[int, Any]) -> None:
+    """Decode one message into ``out``."""
+    name = schema.name if schema is not None else ""
+    out.schemas.setdefault(channel.topic, name)
+    enc = channel.message_encoding
+    where = f"{out.path}: {channel.topic} at {message.log_time} ns"
+    data: Any
+    if enc == "json":
+        try:
+            data = json.loads(message.data)
+        except ValueError as exc:
+            raise McapReadError(f"{where}: bad JSON: {exc}") from None
+    elif name in _FLAT:
+        data = _flat(name, message.data, where)
+    elif name in _MESSAGES and enc == "protobuf":
+        data = _message(name, message.data, where)
+    elif decoder is not None and enc == "protobuf" and schema is not None:
+        fn = decoders.get(schema.id)
+        if fn is None:
+            fn = decoders[schema.id] = decoder.decoder_for(enc, schema)
+        data = fn(message.data)
+    else:
+        data = bytes(message.data)
+    out.messages.setdefault(channel.topic, []).append(
+        LoggedMessage(message.log_time, name, enc, data))
+
+
+def _read_truncated(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFile:
+    """Every whole record of a file without a footer, in file order (the data section
+    holds the schemas and channels before their messages)."""
+    from mcap.exceptions import McapError
+    from mcap.records import Attachment, Channel, Message, Metadata, Schema
+    from mcap.stream_reader import StreamReader
+
+    out = RunLogFile(p, truncated=True)
+    decoder: Any = None
+    if decode_protobuf:
+        from mcap_protobuf.decoder import DecoderFactory
+
+        decoder = DecoderFactory()
+    decoders: dict[int, Any] = {}
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    with p.open("rb") as fh:
+        records = StreamReader(fh).records
+        while True:
+            try:
+                rec = next(records)
+            except StopIteration:
+                break
+            except (McapError, EOFError, ValueError, struct_error):
+                break  # the cut: a record (or chunk) the writer did not finish
+            if isinstance(rec, Schema):
+                schemas[rec.id] = rec
+            elif isinstance(rec, Channel):
+                channels[rec.id] = rec
+                schema = schemas.get(rec.schema_id)
+                out.schemas.setdefault(rec.topic, schema.name if schema is not None else "")
+            elif isinstance(rec, Message):
+                channel = channels.get(rec.channel_id)
+                if channel is None or (topics is not None and channel.topic not in topics):
+                    continue
+                _add(out, schemas.get(channel.schema_id), channel, rec, decoder, decoders)
+            elif isinstance(rec, Metadata):
+                out.metadata[rec.name] = dict(rec.metadata)
+            elif isinstance(rec, Attachment):
+                out.attachments[rec.name] = bytes(rec.data)
     for msgs in out.messages.values():
         msgs.sort(key=_log_time)
     return out

@@ -88,6 +88,8 @@ class ReplayResult:
         differing_ticks: Ticks with at least one difference.
         first: The first difference (None: the replay matches the recording).
         differences: The differences of the first :data:`MAX_LISTED` differing ticks.
+        truncated: The log had no footer (the run was killed): it was replayed to its
+            last whole record.
     """
 
     source: str
@@ -98,6 +100,7 @@ class ReplayResult:
     differing_ticks: int
     first: Difference | None
     differences: tuple[Difference, ...] = field(default=())
+    truncated: bool = False
 
     @property
     def identical(self) -> bool:
@@ -120,6 +123,7 @@ class ReplayResult:
         return {
             "source": self.source, "mission": self.mission, "overrides": list(self.overrides),
             "tolerance": self.tolerance, "ticks": self.ticks, "identical": self.identical,
+            "truncated": self.truncated,
             "differing_ticks": self.differing_ticks,
             "first": None if self.first is None else {
                 "tick": self.first.tick, "t_s": self.first.t_s,
@@ -131,6 +135,10 @@ class ReplayResult:
         """A human-readable report."""
         given = f" with {', '.join(self.overrides)}" if self.overrides else ""
         head = f"{self.source}: mission {self.mission}{given}: {self.ticks} ticks replayed"
+        if self.truncated:
+            head = (f"{self.source}: truncated log (the run was killed before it closed the "
+                    f"file): replayed to its last whole record; `mcap recover` rewrites it "
+                    f"whole\n") + head
         if self.first is None:
             return head + "; every decision matches the recording"
         first = self.first
@@ -334,7 +342,8 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
     parsed = parse_overrides(given)
     path = _log_path(source)
     try:
-        log = read_run(path, topics=("/run", "/nav", "/tracks", "/command", "/state"))
+        log = read_run(path, topics=("/run", "/nav", "/tracks", "/command", "/state"),
+                       truncated_ok=True)
         info = log.run_info()
         ticks = list(log.ticks())
     except McapReadError as exc:
@@ -372,4 +381,4 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
             if differing <= MAX_LISTED:
                 listed.extend(diffs)
     return ReplayResult(str(path), m.name, given, tolerance, len(ticks), differing, first,
-                        tuple(listed))
+                        tuple(listed), log.truncated)

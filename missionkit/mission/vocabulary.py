@@ -88,7 +88,8 @@ NAMES: dict[str, Name] = {
             "path_done",
             "bool",
             "The active plan's last waypoint has been reached (for a lawn-mower sweep: its "
-            "last corner, the paper's `Arrive H`).",
+            "last corner, the paper's `Arrive H`, and then the parts of its area a detour "
+            "or a cut corner left unseen).",
         ),
         Name(
             "done",

@@ -3,22 +3,40 @@
 ``log.jsonl`` holds one JSON object a line; ``run.mcap`` beside it (when foxglove-sdk
 is installed) the same records plus the INS solutions and the raw link traffic
 (:mod:`missionkit.logs.onboard`).
+
+**Durability.** A boat's run usually ends badly by power loss or a kill, not by a clean
+stop, so the log is kept on disk as it goes: every :data:`SYNC_S` a background thread
+writes out what is buffered and fsyncs it (the JSONL lines, and the MCAP's open chunk,
+finished early), and a state change, a text to the ground station (faults, failsafes)
+or a link going up or down is written and fsynced at once (:data:`DURABLE_KINDS`).
+After a SIGKILL or a power cut the JSONL log is complete to within :data:`SYNC_S` and
+the MCAP to its last finished chunk (no footer: ``missionkit replay`` and
+:func:`~missionkit.logs.read.read_run` read such a file to its last whole record;
+``mcap recover`` rewrites it whole).
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import os
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
 
-__all__ = ["RunLog"]
+__all__ = ["DURABLE_KINDS", "SYNC_S", "RunLog"]
 
 _LOG = logging.getLogger("missionkit.run")
+
+#: Longest time a record waits in memory before it is written out and fsynced.
+SYNC_S = 0.5
+#: Records written out and fsynced at once: state changes, texts (faults, failsafes,
+#: what the ground station is told), link health, keep-clear events.
+DURABLE_KINDS = frozenset({"transition", "text", "gcs_link", "link", "keep_clear", "fault"})
 
 
 class RunLog:
@@ -30,11 +48,14 @@ class RunLog:
     without foxglove-sdk the run goes on with the JSONL log alone (a warning says so).
     """
 
-    def __init__(self, folder: Path, mcap: bool = True) -> None:
+    def __init__(self, folder: Path, mcap: bool = True, sync_s: float = SYNC_S) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         self.folder = folder
         self._fh = (folder / "log.jsonl").open("a", encoding="utf-8", buffering=1 << 16)
         self._lock = threading.Lock()
+        self._dirty = False
+        #: Times the log was written out and fsynced (the thread's and the at-once ones).
+        self.syncs = 0
         self.mcap: Any = None
         if mcap:
             from missionkit.logs.onboard import OnboardMcapSink
@@ -44,18 +65,33 @@ class RunLog:
                 self.mcap = OnboardMcapSink(folder / "run.mcap")
             except McapLogError as exc:
                 _LOG.warning("no MCAP log: %s", exc)
+        self._closed = threading.Event()
+        self._syncer = threading.Thread(target=self._sync_loop, args=(sync_s,),
+                                        name="runlog-sync", daemon=True)
+        self._syncer.start()
 
     def start(self, frame: LocalFrame | None, **description: Any) -> None:
-        """The mission's frame (for the MCAP fixes) and what runs (mission, vessel)."""
+        """The mission's frame (for the MCAP fixes) and what runs (mission, vessel); the
+        JSONL log's ``start`` record has them with the wall clock of run time 0."""
+        line = json.dumps({"t_s": 0.0, "kind": "start", "wall_clock_s": round(time.time(), 3),
+                           **description}, default=str)
+        with self._lock:
+            self._fh.write(line + "\n")
+            self._dirty = True
         if self.mcap is not None:
             self.mcap.start(frame, description)
 
     def write(self, t_s: float, kind: str, **data: Any) -> None:
         line = json.dumps({"t_s": round(t_s, 4), "kind": kind, **data}, default=str)
         with self._lock:
+            if self._fh.closed:
+                return
             self._fh.write(line + "\n")
+            self._dirty = True
         if self.mcap is not None:
             self.mcap.record(t_s, kind, data)
+        if kind in DURABLE_KINDS:
+            self.sync()
 
     def nav(self, t_s: float, nav: NavState) -> None:
         """An INS solution (MCAP only: the JSONL log has the raw NMEA it came from)."""
@@ -69,11 +105,36 @@ class RunLog:
             self.mcap.traffic(t_s, link, direction, name, payload, fields)
 
     def flush(self) -> None:
-        with self._lock:
-            self._fh.flush()
+        """Write out and fsync what is buffered (:meth:`sync`)."""
+        self.sync()
+
+    def sync(self) -> None:
+        """Write out what is buffered and fsync it: the JSONL lines, and the MCAP's open
+        chunk (finished early). Never raises: a disk that fails is logged once a minute."""
+        try:
+            with self._lock:
+                if self._dirty and not self._fh.closed:
+                    self._fh.flush()
+                    os.fsync(self._fh.fileno())
+                    self._dirty = False
+            if self.mcap is not None:
+                self.mcap.sync()
+            self.syncs += 1
+        except (OSError, ValueError) as exc:
+            _LOG.warning("run log: cannot write out: %s", exc)
+
+    def _sync_loop(self, period_s: float) -> None:
+        while not self._closed.wait(period_s):
+            self.sync()
 
     def close(self) -> None:
+        self._closed.set()
+        if self._syncer is not threading.current_thread():
+            self._syncer.join(2.0)
         with self._lock:
-            self._fh.close()
+            if not self._fh.closed:
+                self._fh.flush()
+                os.fsync(self._fh.fileno())
+                self._fh.close()
         if self.mcap is not None:
             self.mcap.close()

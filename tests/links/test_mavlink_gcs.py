@@ -221,6 +221,10 @@ def test_params_read_all_set_one_and_refuse_out_of_range(make_link, gcs_factory)
     gcs.mav.param_set_send(1, 1, b"PID_KP", 2.5, mav2.MAV_PARAM_TYPE_REAL32)
     value = gcs.wait("PARAM_VALUE", lambda m: m.param_id == "PID_KP")
     assert value.param_value == pytest.approx(2.5)
+    # the answer may go out before the link's thread hands the change on: wait (bounded)
+    deadline = time.monotonic() + 2.0
+    while not runtime.param_changes and time.monotonic() < deadline:
+        time.sleep(0.01)
     assert runtime.param_changes == [("PID_KP", pytest.approx(2.5))]
     assert link.params.get("PID_KP") == pytest.approx(2.5)
 

@@ -122,3 +122,35 @@ def test_onboard_json_messages_follow_their_schemas(tmp_path: Path) -> None:
                 jsonschema.validate(m.data, ONBOARD_JSON_SCHEMAS[schema])
                 checked += 1
     assert checked == 18  # raw 1 + 6 + 1, commands 5, tracks 1, events 3, run 1
+
+
+def test_a_transition_is_on_disk_at_once_and_the_rest_within_the_sync_period(
+        tmp_path: Path) -> None:
+    import json
+    import shutil
+    import time
+
+    folder = tmp_path / "run"
+    log = RunLog(folder, sync_s=0.2)
+    try:
+        log.start(FRAME, mission="sil")
+        log.write(0.1, "command", type="CtrlCommand", values=[0.5, 0.0], result="SENT")
+        log.write(0.2, "transition", state="S2", trigger="y_e < 3 m")  # fsynced at once
+        kinds = [json.loads(x)["kind"] for x in (folder / "log.jsonl").read_text().splitlines()]
+        assert kinds == ["start", "command", "transition"]
+        log.write(0.3, "command", type="CtrlCommand", values=[0.5, 0.1], result="SENT")
+        deadline = time.monotonic() + 2.0  # the sync thread writes it out
+        while time.monotonic() < deadline and len(
+                (folder / "log.jsonl").read_text().splitlines()) < 4:
+            time.sleep(0.02)
+        assert len((folder / "log.jsonl").read_text().splitlines()) == 4
+        # the MCAP as a kill would leave it: no footer, every chunk written so far
+        shutil.copy(folder / "run.mcap", tmp_path / "killed.mcap")
+    finally:
+        log.close()
+    killed = read_run(tmp_path / "killed.mcap", truncated_ok=True)
+    assert killed.truncated
+    assert [m.data["t_s"] for m in killed.messages["/command"]] == [0.1, 0.3]
+    assert killed.run_info()["mission"] == "sil"
+    whole = read_run(folder / "run.mcap")
+    assert not whole.truncated and whole.counts()["/command"] == 2

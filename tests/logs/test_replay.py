@@ -130,3 +130,15 @@ def test_tolerance_covers_numeric_differences_only(folder: tuple[Path, SimRun, A
     assert not replay_run(out, overrides=["engage=8 m"], tolerance=10.0).identical
     with pytest.raises(ReplayError, match="tolerance"):
         replay_run(out, tolerance=-1.0)
+
+
+def test_a_truncated_log_is_replayed_to_its_last_whole_record(
+        folder: tuple[Path, SimRun, Any], tmp_path: Path) -> None:
+    out, run, _log = folder
+    data = (out / "run.mcap").read_bytes()
+    cut = tmp_path / "run.mcap"
+    cut.write_bytes(data[: len(data) * 2 // 3])  # killed: no footer, a chunk cut short
+    result = replay_run(cut, mission=str(MISSION))
+    assert result.truncated and result.identical
+    assert 0 < result.ticks < run.log.n
+    assert "truncated log" in result.format_text() and "mcap recover" in result.format_text()

@@ -441,3 +441,72 @@ def test_an_exception_in_the_control_step_zeroes_the_thrusters(rig: dict[str, An
     runtime.autopilot.step = broken  # type: ignore[method-assign]
     gcs.wait("STATUSTEXT", lambda m: "control fault" in m.text and "exploded" in m.text)
     assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 1.0)
+
+
+def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Path) -> None:
+    """Power loss is the usual way a boat's run ends badly: `missionkit run`, armed and
+    under way on the SIL, is SIGKILLed; its JSONL log holds records up to less than a
+    second before the kill, and its MCAP (no footer) reads back to its last chunk."""
+    from missionkit.logs.read import read_run
+
+    broker = _links.Broker(tmp_path)
+    broker.start()
+    sim = Simulator(load_vessel(ROOT / "vessels/iivc_catamaran.yaml"),
+                    load_world(ROOT / "worlds/calm.yaml"), seed=2)
+    emu = LowLevelEmulator(sim, make_config(broker_port=broker.port, nmea_port=0))
+    emu.start()
+    proc: subprocess.Popen[str] | None = None
+    gcs: GroundStation | None = None
+    try:
+        assert emu.wait_connected(5.0)
+        gcs_port = free_port(socket.SOCK_DGRAM)
+        mission = tmp_path / "m.yaml"
+        mission.write_text(MISSION)
+        vessel = tmp_path / "vessel.yaml"
+        vessel.write_text(
+            (ROOT / "vessels/iivc_catamaran.yaml").read_text()
+            + f"\nonboard:\n  ins: {{port: {emu.nmea_port}}}\n  mqtt: {{port: {broker.port}}}\n"
+            f"  gcs: {{endpoint: 'udpin:127.0.0.1:{gcs_port}'}}\n"
+            f"  log_dir: {tmp_path / 'runs'}\n")
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "missionkit", "run", str(mission), "--vessel", str(vessel)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = proc.stdout.readline() if proc.stdout else ""
+        assert "running" in line, line
+        gcs = GroundStation(gcs_port)
+        arm_and_start(gcs)
+        # under way for a few seconds (the boat moves: GLOBAL_POSITION_INT speed > 0.3 m/s)
+        gcs.wait("GLOBAL_POSITION_INT", lambda m: math.hypot(m.vx, m.vy) > 30, timeout_s=10.0)
+        end = time.monotonic() + 2.5
+        while time.monotonic() < end:
+            gcs.beat()
+            time.sleep(0.05)
+        killed_at = time.time()
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+        if gcs is not None:
+            gcs.close()
+        emu.stop()
+        broker.stop()
+    (folder,) = (tmp_path / "runs").iterdir()
+    lines = (folder / "log.jsonl").read_text().splitlines()
+    import json
+
+    records = [json.loads(x) for x in lines if x.strip()]
+    start = records[0]
+    assert start["kind"] == "start" and start["mission"] == "sil_short"
+    run_t_at_kill = killed_at - start["wall_clock_s"]
+    assert run_t_at_kill > 3.0
+    last = max(r["t_s"] for r in records)
+    assert run_t_at_kill - last < 1.0, (run_t_at_kill, last)
+    assert any(r["kind"] == "command" for r in records[-40:])  # it was commanding
+    assert any(r["kind"] == "transition" and r["state"] == "legs" for r in records)
+    log = read_run(folder / "run.mcap", truncated_ok=True)
+    assert log.truncated
+    commands = log.messages.get("/command", [])
+    assert commands
+    newest = max(m.data["t_s"] for m in commands)
+    assert run_t_at_kill - newest < 1.5, (run_t_at_kill, newest)
