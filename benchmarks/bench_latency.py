@@ -119,9 +119,11 @@ def main() -> int:
             f"  sensors: {{camera_url: 'rtsp://127.0.0.1:{rtsp_port}/test', "
             f"lidar_port: {lidar_port}, lidar_host: 127.0.0.1}}\n"
         )
+    # the shipped boat's model with this benchmark's own `onboard:` section
+    shipped = (ROOT / "vessels" / "iivc_catamaran.yaml").read_text()
+    model = shipped[: shipped.index("\nonboard:")] if "\nonboard:" in shipped else shipped
     (tmp / "vessel.yaml").write_text(
-        (ROOT / "vessels" / "iivc_catamaran.yaml").read_text()
-        + f"\nonboard:\n  ins: {{port: {ins_port}}}\n" + sensors +
+        model + f"\nonboard:\n  ins: {{port: {ins_port}}}\n" + sensors +
         f"  mqtt: {{port: {broker.port}, client_id: mk-latency}}\n"
         "  gcs: {endpoint: 'udpin:127.0.0.1:0'}\n"
         "  require_arming: false\n"

@@ -61,3 +61,28 @@ speed_table:   # [command, steady surge speed m/s]
   - [0.8, 2.207]
   - [0.9, 2.794]
   - [1.0, 3.449]
+
+# How missionkit runs on this boat (`missionkit run MISSION --vessel this-file`): the
+# paper's wiring (section 2.2): the INS over RS232 to the embedded computer's serial
+# server, which maps it to TCP 4001; the MQTT broker on the embedded computer; the
+# ground station over the wireless bridge. The addresses are the boat's LAN; against
+# `missionkit lowlevel-sim` on this computer give `--ins 127.0.0.1:4001 --broker
+# 127.0.0.1:1883` (docs/onboard.md).
+onboard:
+  ins: {host: 192.168.1.20, port: 4001}    # serial server of the embedded computer
+  mqtt:
+    host: 192.168.1.20                     # the broker on the embedded computer
+    port: 1883
+    battery_topic: /Battery                # the batteries' voltage (ASCII volts)
+  gcs:
+    endpoint: udpin:0.0.0.0:14550          # QGroundControl / MAVProxy over the bridge
+    timeout_s: 5
+  failsafe:
+    nav_timeout_s: 0.5
+    gcs_lost: hold                         # keep station, clear of keep_clear objects
+    low_battery_v: 22.0                    # 6S packs (25.2 V full, 21.0 V empty): ~25 % left
+    low_battery: return
+    return_to: start
+  output: ctrl
+  require_arming: true
+  log_dir: runs

@@ -12,7 +12,47 @@ def register(sub: Any) -> None:
     p.add_argument("--vessel", required=True, help="vessel file with an `onboard:` section")
     p.add_argument("--duration", type=float, default=None,
                    help="stop after this many seconds (default: run until signalled)")
+    p.add_argument("--ins", metavar="HOST:PORT", default=None,
+                   help="the INS's TCP server instead of the vessel file's `onboard.ins` "
+                   "(e.g. 127.0.0.1:4001 for `missionkit lowlevel-sim` on this computer)")
+    p.add_argument("--broker", metavar="HOST:PORT", default=None,
+                   help="the MQTT broker instead of the vessel file's `onboard.mqtt`")
+    p.add_argument("--gcs", metavar="ENDPOINT", default=None,
+                   help="pymavlink endpoint of the ground-station link instead of "
+                   "`onboard.gcs.endpoint` (e.g. udpin:127.0.0.1:14550)")
+    p.add_argument("--log-dir", metavar="DIR", default=None,
+                   help="where the run's log folder goes instead of `onboard.log_dir`")
     p.set_defaults(func=run)
+
+
+def _host_port(text: str, flag: str) -> tuple[str, int]:
+    """``HOST:PORT`` (or ``:PORT``, loopback) of a command-line flag."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise ValueError(f"{flag} {text!r}: give HOST:PORT, e.g. 127.0.0.1:4001")
+    return host or "127.0.0.1", int(port)
+
+
+def overridden(config: Any, args: argparse.Namespace) -> Any:
+    """The vessel file's onboard config with the command line's addresses.
+
+    Raises:
+        ValueError: A malformed ``--ins`` or ``--broker``.
+    """
+    if args.ins is not None:
+        host, port = _host_port(args.ins, "--ins")
+        config = config.model_copy(update={"ins": config.ins.model_copy(
+            update={"host": host, "port": port})})
+    if args.broker is not None:
+        host, port = _host_port(args.broker, "--broker")
+        config = config.model_copy(update={"mqtt": config.mqtt.model_copy(
+            update={"host": host, "port": port})})
+    if args.gcs is not None:
+        config = config.model_copy(update={"gcs": config.gcs.model_copy(
+            update={"endpoint": args.gcs})})
+    if args.log_dir is not None:
+        config = config.model_copy(update={"log_dir": args.log_dir})
+    return config
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,6 +81,11 @@ def run(args: argparse.Namespace) -> int:
     if config is None:
         print(format_text(diags, {str(vessel): lines}), file=sys.stderr)
         print(f"missionkit run: {vessel} has errors; not started", file=sys.stderr)
+        return 1
+    try:
+        config = overridden(config, args)
+    except ValueError as exc:
+        print(f"missionkit run: {exc}; not started", file=sys.stderr)
         return 1
     try:  # the boat's model: the speed table and thrust balance the autopilot was tuned with
         model = load_vessel(vessel)

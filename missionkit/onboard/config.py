@@ -30,7 +30,11 @@ class _Section(BaseModel):
 class GcsSection(_Section):
     """The ground-station link (MAVLink)."""
 
-    endpoint: str = Field("udpin:127.0.0.1:14550", description="pymavlink connection string")
+    endpoint: str = Field(
+        "udpin:0.0.0.0:14550",
+        description="pymavlink connection string (listen on every interface: the ground "
+        "station comes in over the wireless bridge)",
+    )
     system_id: int = Field(1, ge=1, le=255)
     signing_key_hex: str | None = Field(
         None, description="64 hex digits: MAVLink 2 signing on, unsigned commands refused"

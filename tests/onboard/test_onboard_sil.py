@@ -346,15 +346,14 @@ def test_ground_station_lost_holds_position(rig: dict[str, Any]) -> None:
 def test_run_command_starts_and_stops_on_sigterm(tmp_path: Path) -> None:
     mission = tmp_path / "m.yaml"
     mission.write_text(MISSION)
-    vessel = tmp_path / "vessel.yaml"
-    vessel.write_text(
-        (ROOT / "vessels/iivc_catamaran.yaml").read_text()
-        + f"\nonboard:\n  ins: {{port: {free_port()}}}\n  mqtt: {{port: {free_port()}}}\n"
-        f"  gcs: {{endpoint: 'udpin:127.0.0.1:{free_port(socket.SOCK_DGRAM)}'}}\n"
-        f"  log_dir: {tmp_path / 'runs'}\n"
-    )
+    # the shipped vessel file (its `onboard:` is the boat's LAN), the addresses of this
+    # computer from the command line, as against `missionkit lowlevel-sim`
     proc = subprocess.Popen(
-        [sys.executable, "-m", "missionkit", "run", str(mission), "--vessel", str(vessel)],
+        [sys.executable, "-m", "missionkit", "run", str(mission),
+         "--vessel", str(ROOT / "vessels/iivc_catamaran.yaml"),
+         "--ins", f"127.0.0.1:{free_port()}", "--broker", f"127.0.0.1:{free_port()}",
+         "--gcs", f"udpin:127.0.0.1:{free_port(socket.SOCK_DGRAM)}",
+         "--log-dir", str(tmp_path / "runs")],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -462,14 +461,11 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
         gcs_port = free_port(socket.SOCK_DGRAM)
         mission = tmp_path / "m.yaml"
         mission.write_text(MISSION)
-        vessel = tmp_path / "vessel.yaml"
-        vessel.write_text(
-            (ROOT / "vessels/iivc_catamaran.yaml").read_text()
-            + f"\nonboard:\n  ins: {{port: {emu.nmea_port}}}\n  mqtt: {{port: {broker.port}}}\n"
-            f"  gcs: {{endpoint: 'udpin:127.0.0.1:{gcs_port}'}}\n"
-            f"  log_dir: {tmp_path / 'runs'}\n")
         proc = subprocess.Popen(
-            [sys.executable, "-m", "missionkit", "run", str(mission), "--vessel", str(vessel)],
+            [sys.executable, "-m", "missionkit", "run", str(mission),
+             "--vessel", str(ROOT / "vessels/iivc_catamaran.yaml"),
+             "--ins", f"127.0.0.1:{emu.nmea_port}", "--broker", f"127.0.0.1:{broker.port}",
+             "--gcs", f"udpin:127.0.0.1:{gcs_port}", "--log-dir", str(tmp_path / "runs")],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         line = proc.stdout.readline() if proc.stdout else ""
         assert "running" in line, line
@@ -510,3 +506,26 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
     assert commands
     newest = max(m.data["t_s"] for m in commands)
     assert run_t_at_kill - newest < 1.5, (run_t_at_kill, newest)
+
+
+def test_run_takes_this_computers_addresses_from_the_command_line(tmp_path: Path) -> None:
+    import argparse
+
+    from missionkit.cli.run import overridden
+    from missionkit.onboard.config import load_onboard
+
+    config, _, _ = load_onboard(ROOT / "vessels/iivc_catamaran.yaml")
+    assert config is not None and config.ins.host == "192.168.1.20"  # the boat's LAN
+    args = argparse.Namespace(ins="127.0.0.1:4101", broker=":1884",
+                              gcs="udpin:127.0.0.1:14551", log_dir=str(tmp_path))
+    local = overridden(config, args)
+    assert (local.ins.host, local.ins.port) == ("127.0.0.1", 4101)
+    assert (local.mqtt.host, local.mqtt.port) == ("127.0.0.1", 1884)
+    assert local.mqtt.battery_topic == config.mqtt.battery_topic  # the rest is the file's
+    assert local.gcs.endpoint == "udpin:127.0.0.1:14551" and local.log_dir == str(tmp_path)
+    out = subprocess.run(
+        [sys.executable, "-m", "missionkit", "run", str(ROOT / "missions/task1_path.yaml"),
+         "--vessel", str(ROOT / "vessels/iivc_catamaran.yaml"), "--ins", "localhost"],
+        capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1
+    assert "--ins 'localhost': give HOST:PORT" in out.stderr and "Traceback" not in out.stderr
