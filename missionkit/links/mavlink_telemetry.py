@@ -88,12 +88,30 @@ def heartbeat(status: VehicleStatus, state_names: tuple[str, ...]) -> Any:
     )
 
 
+#: SYS_STATUS sensor bit of each link the runtime watches (the INS is GPS and AHRS).
+LINK_SENSORS = {
+    "ins": mav.MAV_SYS_STATUS_SENSOR_GPS | mav.MAV_SYS_STATUS_AHRS,
+    "broker": mav.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS,
+    "camera": mav.MAV_SYS_STATUS_SENSOR_VISION_POSITION,
+    "lidar": mav.MAV_SYS_STATUS_SENSOR_LASER_POSITION,
+    "radar": mav.MAV_SYS_STATUS_SENSOR_PROXIMITY,
+}
+
+
 def sys_status(status: VehicleStatus, time_boot_ms: int) -> Any:
-    """SYS_STATUS with the GPS and AHRS health and the battery if known."""
+    """SYS_STATUS: the GPS and AHRS health (the INS), the links' health, the battery if
+    known."""
     sensors = _GPS_SENSOR | _AHRS_SENSOR
     healthy = _AHRS_SENSOR if status.heading_rad is not None else 0
     if status.gps_fix_quality not in (None, 0):
         healthy |= _GPS_SENSOR
+    for link in status.links:
+        bits = LINK_SENSORS.get(link, 0)
+        sensors |= bits
+        if link in status.links_down:
+            healthy &= ~bits
+        elif link != "ins":  # the INS's bits say its fix and heading, above
+            healthy |= bits
     voltage_mv = _U16_UNKNOWN
     if status.battery_v is not None:
         voltage_mv = _clamp(status.battery_v * 1e3, 0, 65534)

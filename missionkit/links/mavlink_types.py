@@ -118,6 +118,9 @@ class VehicleStatus:
             5 RTK float, 6 dead reckoning).
         num_sats: Satellites in use.
         hdop: Horizontal dilution of precision.
+        links: The links the boat has (``broker``, ``ins``, ``camera``, ``lidar``,
+            ``radar``): present in SYS_STATUS.
+        links_down: Those of them down now: unhealthy in SYS_STATUS.
     """
 
     t_s: float = 0.0
@@ -148,6 +151,8 @@ class VehicleStatus:
     gps_fix_quality: int | None = None
     num_sats: int | None = None
     hdop: float | None = None
+    links: tuple[str, ...] = ()
+    links_down: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,7 +175,7 @@ class GcsCommand:
 def _default_rates() -> dict[str, float]:
     return {
         "HEARTBEAT": 1.0,
-        "SYS_STATUS": 1.0,
+        "SYS_STATUS": 2.0,
         "GLOBAL_POSITION_INT": 5.0,
         "ATTITUDE": 5.0,
         "VFR_HUD": 2.0,

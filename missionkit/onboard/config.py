@@ -54,6 +54,13 @@ class FailsafeSection(_Section):
     gcs_lost: GcsLostAction = Field(
         "continue", description="when the ground station is lost: continue, hold, return, stop"
     )
+    broker_lost: GcsLostAction = Field(
+        "hold", description="when the MQTT broker is lost (the thrusters unreachable): what "
+        "the boat does once it is back: continue, hold, return, stop"
+    )
+    resume_ramp_s: float = Field(
+        3.0, gt=0, description="after the broker is back: commands ramp from zero over this"
+    )
     low_battery_v: float | None = Field(None, gt=0, description="low battery threshold")
     low_battery: BatteryAction = Field("return", description="what to do on low battery")
     return_to: Literal["origin", "start"] = Field(

@@ -124,6 +124,16 @@ class PerceptionService:
             thread.start()
             self._threads.append(thread)
 
+    def stream_ages(self, now: float) -> dict[str, float | None]:
+        """Seconds since each stream's newest frame (None: no frame yet), by name."""
+        ages: dict[str, float | None] = {}
+        for name, stream in (("camera", self.camera), ("lidar", self.lidar),
+                             ("radar", self.radar)):
+            if stream is not None:
+                item = stream.latest()
+                ages[name] = None if item is None else max(0.0, now - float(item[0]))
+        return ages
+
     def stop(self) -> None:
         """Stop the threads (waiting up to 2 s for each) and the links."""
         self._stop.set()

@@ -13,9 +13,15 @@ one-slot mailbox, never a growing queue:
   layer, autopilot) on the wall clock, and its command to the low-level controller
   over MQTT; a watchdog runs it at the control period when fixes stop.
 
+Link health (:mod:`missionkit.onboard.health`): broker, INS, ground station and
+the sensor streams are judged every tick; a change goes to the log, a STATUSTEXT
+and SYS_STATUS's health bits.
+
 Failsafes: navigation older than ``nav_timeout_s`` -> zero thrust and a
-STATUSTEXT until it is fresh again; broker lost -> the link reconnects and
-commands resume only with fresh navigation; ground station lost -> the
+STATUSTEXT until it is fresh again; broker lost -> the configured action
+(``broker_lost``, hold by default) for when it is back, the link reconnects, and
+commands resume only after a fix newer than its return, ramping from zero over
+``resume_ramp_s``; ground station lost -> the
 configured action; low battery -> the configured action; the operator takes
 over with the remote control -> no command is sent and the runtime says so;
 any exception -> zero thrust, logged, reported; shutdown sends a stop first.
@@ -26,6 +32,7 @@ stay at zero while the boat is disarmed.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import threading
@@ -51,6 +58,7 @@ from missionkit.mission.model import Mission
 from missionkit.sim.params import VesselParams
 
 from .config import OnboardConfig
+from .health import STREAM_STALE_S, LinkHealth
 from .log import RunLog
 
 __all__ = ["OnboardRuntime", "RunLog"]
@@ -108,6 +116,12 @@ class OnboardRuntime:
         self._operator = False
         self._reached_sent: set[int] = set()
         self.commands_sent = 0
+        self._gcs_up = False
+        #: Set when the broker came back: commands stay zero until a newer fix, then
+        #: ramp from zero (:meth:`_ramped`).
+        self._resume_from: float | None = None
+        self._ramp_t0: float | None = None
+        self._status = VehicleStatus()
         if log is not None:
             log.start(self.frame, mission=mission.name)
         self.ins = InsTcpClient(config.ins, clock, on_fix=self._on_fix, on_bytes=self._on_raw)
@@ -124,6 +138,9 @@ class OnboardRuntime:
         )
         self._thread: threading.Thread | None = None
         self.perception = self._perception(vessel_path)
+        streams = [n for n in ("camera", "lidar", "radar")
+                   if self.perception is not None and getattr(self.perception, n) is not None]
+        self.health = LinkHealth(("broker", "ins", "gcs", *streams))
         self.liveview = (
             LiveView.from_config(config.liveview, self.frame) if config.liveview.enabled else None
         )
@@ -264,6 +281,7 @@ class OnboardRuntime:
 
     def _on_gcs_link(self, up: bool) -> None:
         self._record("gcs_link", up=up)
+        self._gcs_up = up
         if up:
             return
         action = self.config.failsafe.gcs_lost
@@ -290,10 +308,74 @@ class OnboardRuntime:
                 break
             try:
                 self.step()
+                self.check_links()
             except Exception as exc:  # any fault: zero thrust, logged, reported
                 _LOG.exception("control step failed")
                 self._send(self.control.zero)
                 self._say(f"control fault: {type(exc).__name__}: {exc}", "critical")
+
+    # -- link health ------------------------------------------------------------------
+
+    def check_links(self) -> None:
+        """Judge every link (:mod:`missionkit.onboard.health`); a change goes to the log,
+        the ground station (STATUSTEXT, SYS_STATUS) and, for the broker, the failsafe."""
+        now = self.clock()
+        t = now - self.t0
+        ins = self.ins.status
+        ins_detail = "not connected" if not ins.connected else (
+            "no byte yet" if ins.last_rx_t_s is None
+            else f"no byte for {now - ins.last_rx_t_s:.1f} s")
+        judged = [("broker", self.mqtt.connected, "disconnected"),
+                  ("ins", ins.connected and not ins.stale, ins_detail),
+                  ("gcs", self._gcs_up, f"no heartbeat for {self.config.gcs.timeout_s:g} s")]
+        if self.perception is not None:
+            for name, age in self.perception.stream_ages(now).items():
+                limit = STREAM_STALE_S[name]
+                judged.append((name, age is not None and age <= limit,
+                               "no frame yet" if age is None else f"no frame for {age:.1f} s"))
+        changed = False
+        for link, up, detail in judged:
+            change = self.health.update(link, up, t, detail)
+            if change is None:
+                continue
+            changed = True
+            self._record("link", link=link, up=up, detail=change.detail)
+            if link != "gcs":  # the ground station's own loss is said by its failsafe
+                self._say(change.text, "info" if up else "critical")
+            if link == "broker":
+                self._broker_changed(up, now)
+        if changed:
+            self._status = dataclasses.replace(self._status, links=self.health.links,
+                                               links_down=self.health.down)
+            self.gcs.set_status(self._status)
+
+    def _broker_changed(self, up: bool, now: float) -> None:
+        if not up:
+            action = self.config.failsafe.broker_lost
+            self._say(f"no way to the thrusters; once back: {action}", "critical")
+            self._failsafe_action(action, "broker lost")
+            self._resume_from, self._ramp_t0 = math.inf, None  # zero until it is back
+        else:
+            self._resume_from, self._ramp_t0 = now, None
+
+    def _ramped(self, command: CtrlCommand | DiffCommand) -> CtrlCommand | DiffCommand:
+        """After the broker came back: zero until a fix newer than its return, then the
+        command scaled up from zero over ``failsafe.resume_ramp_s``."""
+        if self._resume_from is None:
+            return command
+        if self._nav_rx_s <= self._resume_from:
+            return self.control.zero
+        now = self.clock()
+        if self._ramp_t0 is None:
+            self._ramp_t0 = now
+            self._say("fresh fix: commanding, ramping from zero", "info")
+        k = (now - self._ramp_t0) / self.config.failsafe.resume_ramp_s
+        if k >= 1.0:
+            self._resume_from = self._ramp_t0 = None
+            return command
+        if isinstance(command, DiffCommand):
+            return dataclasses.replace(command, left=command.left * k, right=command.right * k)
+        return dataclasses.replace(command, speed=command.speed * k, turn=command.turn * k)
 
     def step(self) -> None:
         """One control step on the wall clock (also callable directly by tests)."""
@@ -369,6 +451,7 @@ class OnboardRuntime:
     def _send(self, command: CtrlCommand | DiffCommand) -> None:
         if self._operator or not self.mqtt.connected:
             return
+        command = self._ramped(command)
         result = self.mqtt.publish_command(command)
         self.commands_sent += 1
         if self.log is not None:
@@ -399,8 +482,7 @@ class OnboardRuntime:
         fix = self._fix
         xtrack = out.cross_track_m if out is not None else None
         desired = out.desired_rad if out is not None else None
-        self.gcs.set_status(
-            VehicleStatus(
+        self._status = VehicleStatus(
                 t_s=nav.t_s,
                 lat_deg=lat,
                 lon_deg=lon,
@@ -421,9 +503,13 @@ class OnboardRuntime:
                 wp_dist_m=engine.world.d_wp if plan is not None else 0.0,
                 battery_v=self.mqtt.status.battery_voltage_v,
                 nav_bearing_rad=desired if desired is not None else nav.heading_rad,
-                gps_fix_quality=getattr(fix, "fix_quality", None),
-            )
+                gps_fix_quality=_fix_quality(fix),
+                num_sats=getattr(fix, "num_sats", None),
+                hdop=getattr(fix, "hdop", None),
+                links=self.health.links,
+                links_down=self.health.down,
         )
+        self.gcs.set_status(self._status)
         for change in result.changes:
             self._record("transition", state=change.dest, trigger=change.trigger)
 
@@ -438,6 +524,17 @@ class OnboardRuntime:
     def _record(self, kind: str, **data: Any) -> None:
         if self.log is not None:
             self.log.write(self.clock() - self.t0, kind, **data)
+
+
+def _fix_quality(fix: Any) -> int | None:
+    """The fix's GGA quality; for an INS that gives none (``$GPFPD``), 1 (a GPS fix) when
+    its position is valid, 0 when it says it is not."""
+    if fix is None:
+        return None
+    quality = getattr(fix, "fix_quality", None)
+    if quality is not None:
+        return int(quality)
+    return 1 if fix.is_valid else 0
 
 
 def _values(command: CtrlCommand | DiffCommand) -> tuple[float, float]:

@@ -302,9 +302,16 @@ def test_cut_nmea_stops_the_thrusters_within_the_timeout(rig: dict[str, Any]) ->
     assert time.monotonic() - t_cut < 0.5 + 0.1 + 0.5
     assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 1.5)
     gcs.wait("STATUSTEXT", lambda m: "navigation stale" in m.text)
+    # the INS link itself: stale after its 1 s without a byte, said within a second
+    gcs.wait("STATUSTEXT", lambda m: "INS link LOST" in m.text, timeout_s=2.5)
+    assert time.monotonic() - t_cut < 1.0 + 1.0 + 0.5
+    gps = mavutil.mavlink.MAV_SYS_STATUS_SENSOR_GPS
+    gcs.wait("SYS_STATUS", lambda m: not m.onboard_control_sensors_health & gps, timeout_s=1.5)
     relay.passing.set()
     assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 5.0)  # resumes
     assert runtime._failsafe == ""
+    gcs.wait("STATUSTEXT", lambda m: "INS link up" in m.text, timeout_s=2.0)
+    gcs.wait("SYS_STATUS", lambda m: m.onboard_control_sensors_health & gps, timeout_s=1.5)
 
 
 def test_garbage_nmea_and_random_mavlink_bytes_crash_nothing(rig: dict[str, Any]) -> None:
@@ -323,14 +330,55 @@ def test_garbage_nmea_and_random_mavlink_bytes_crash_nothing(rig: dict[str, Any]
 
 
 def test_broker_restart_mid_mission(rig: dict[str, Any]) -> None:
+    """A lost broker is said within a second (STATUSTEXT, SYS_STATUS, the log), runs
+    the `broker_lost` failsafe (hold), and commanding resumes ramping from zero after a
+    fix newer than the broker's return."""
+    import json
+
+    from missionkit.links.mavlink_telemetry import LINK_SENSORS
+
     gcs, broker, emu, runtime = rig["gcs"], rig["broker"], rig["emu"], rig["runtime"]
     arm_and_start(gcs)
     assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 10.0)
+    motors = LINK_SENSORS["broker"]
+    status = gcs.wait("SYS_STATUS")
+    assert status.onboard_control_sensors_present & motors
+    assert status.onboard_control_sensors_health & motors
     broker.kill()
+    killed = time.monotonic()
+    gcs.wait("STATUSTEXT", lambda m: "MQTT broker link LOST" in m.text, timeout_s=3.0)
+    said = time.monotonic() - killed
+    assert said < 1.5  # within a second of the link's own notice (paho's, at once here)
+    gcs.wait("SYS_STATUS", lambda m: not m.onboard_control_sensors_health & motors,
+             timeout_s=1.5)
     assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 2.0)  # no commands reach it
+    assert type(runtime._override).__name__ == "HoldPosition"  # broker_lost: hold
     broker.start()
     assert wait_until(lambda: runtime.mqtt.connected, 15.0)
-    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 15.0)
+    gcs.wait("STATUSTEXT", lambda m: "MQTT broker link up" in m.text, timeout_s=3.0)
+    gcs.wait("STATUSTEXT", lambda m: "ramping from zero" in m.text, timeout_s=3.0)
+    gcs.wait("SYS_STATUS", lambda m: m.onboard_control_sensors_health & motors, timeout_s=2.0)
+    end = time.monotonic() + 4.0
+    while time.monotonic() < end:
+        gcs.beat()
+        time.sleep(0.05)
+    runtime.log.sync()
+    records = [json.loads(x) for x in (rig["tmp"] / "run" / "log.jsonl").read_text().splitlines()]
+    links = [(r["link"], r["up"]) for r in records if r["kind"] == "link"]
+    lost = links.index(("broker", False))
+    assert ("broker", True) in links[lost:]
+    back = next(r["t_s"] for r in records if r["kind"] == "link" and r["link"] == "broker"
+                and r["up"])
+    after = [r for r in records if r["kind"] == "command" and r["t_s"] > back]
+    moving = [r for r in after if max(map(abs, r["values"])) > 0.0]
+    assert moving, after[:5]
+    first = max(map(abs, moving[0]["values"]))
+    assert first < 0.2  # from zero, not the last command before the loss
+    peak = max(max(map(abs, r["values"])) for r in moving[:40])
+    assert peak > first
+    # the operator resumes the mission from the hold; it finishes
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_DO_PAUSE_CONTINUE, 1)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
     gcs.wait("STATUSTEXT", lambda m: "-> done" in m.text, timeout_s=45.0)
 
 
