@@ -6,7 +6,13 @@
 | MISSION_START (300) | - | ``start`` |
 | DO_PAUSE_CONTINUE (193) | 0 / 1 | ``pause`` / ``resume`` (other values DENIED) |
 | NAV_RETURN_TO_LAUNCH (20) | - | ``rtl`` |
+| DO_SET_MODE (176) | param2: Rover mode 0, 4, 10, 11 | ``manual``, ``hold``, ``auto``, ``rtl`` |
 | ``config.abort_command_id`` (default DO_FLIGHTTERMINATION, 185) | >= 0.5 for 185 | ``abort`` |
+
+Other modes are DENIED. The SET_MODE message (MAVProxy's ``mode``, older ground stations)
+is the same mode change,
+answered with a COMMAND_ACK for command 11 as ArduPilot does. Without the custom-mode
+flag, the base mode's AUTO flag asks for ``auto`` and its MANUAL_INPUT flag for ``manual``.
 
 REQUEST_AUTOPILOT_CAPABILITIES (520) and REQUEST_MESSAGE (512) for AUTOPILOT_VERSION are
 answered by the link itself; every other command gets MAV_RESULT_UNSUPPORTED.
@@ -21,6 +27,7 @@ from pymavlink.dialects.v20 import common as mav
 
 from missionkit.links.mavlink_types import (
     MAV_CMD_DO_FLIGHTTERMINATION,
+    ROVER_MODES,
     GcsCommand,
     MavlinkGcsConfig,
 )
@@ -38,6 +45,20 @@ CAPABILITIES = (
 """What AUTOPILOT_VERSION advertises: int and float missions, C-cast params, MAVLink 2."""
 
 _MSG_AUTOPILOT_VERSION = 148
+_MSG_SET_MODE = 11
+_MODE_EVENTS = {ROVER_MODES[name]: name.lower() for name in ROVER_MODES}
+
+
+def mode_event(base_mode: int, custom_mode: int) -> str | None:
+    """The event a mode change asks for (``manual``, ``hold``, ``auto``, ``rtl``), None
+    for a mode the boat does not have."""
+    if base_mode & mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
+        return _MODE_EVENTS.get(int(custom_mode))
+    if base_mode & mav.MAV_MODE_FLAG_AUTO_ENABLED:
+        return "auto"
+    if base_mode & mav.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED:
+        return "manual"
+    return None
 
 
 class CommandRouter:
@@ -61,7 +82,8 @@ class CommandRouter:
         self.count = 0
         self.last_result: dict[int, int] = {}
 
-    def event_of(self, command: int, param1: float) -> tuple[str | None, int]:
+    def event_of(self, command: int, param1: float, param2: float = 0.0
+                 ) -> tuple[str | None, int]:
         """The event a command maps to, or None with the MAV_RESULT to answer instead."""
         if command == self._config.abort_command_id:
             if command == MAV_CMD_DO_FLIGHTTERMINATION and param1 < 0.5:
@@ -79,6 +101,9 @@ class CommandRouter:
             return None, mav.MAV_RESULT_DENIED
         if command == mav.MAV_CMD_NAV_RETURN_TO_LAUNCH:
             return "rtl", mav.MAV_RESULT_ACCEPTED
+        if command == mav.MAV_CMD_DO_SET_MODE:
+            event = mode_event(int(param1), int(param2))
+            return (event, mav.MAV_RESULT_ACCEPTED) if event else (None, mav.MAV_RESULT_DENIED)
         return None, mav.MAV_RESULT_UNSUPPORTED
 
     def handle(self, msg: Any, src: tuple[int, int], now_s: float) -> None:
@@ -93,7 +118,18 @@ class CommandRouter:
             self._ack(command, mav.MAV_RESULT_ACCEPTED, src)
             self._send(_autopilot_version(self._config.system_id))
             return
-        name, result = self.event_of(command, param1)
+        name, result = self.event_of(command, param1, float(msg.param2))
+        self._raise(name, result, command, src, now_s)
+
+    def handle_set_mode(self, msg: Any, src: tuple[int, int], now_s: float) -> None:
+        """Answer one SET_MODE message (a mode change, as DO_SET_MODE)."""
+        self.count += 1
+        event = mode_event(int(msg.base_mode), int(msg.custom_mode))
+        result = mav.MAV_RESULT_ACCEPTED if event else mav.MAV_RESULT_DENIED
+        self._raise(event, result, _MSG_SET_MODE, src, now_s)
+
+    def _raise(self, name: str | None, result: int, command: int, src: tuple[int, int],
+               now_s: float) -> None:
         if name is not None:
             try:
                 answer = self._on_event(GcsCommand(name, now_s, command, src[0]))

@@ -282,6 +282,8 @@ class MavlinkGcsLink:
                 self.param_server.handle(msg)
             elif kind in ("COMMAND_LONG", "COMMAND_INT"):
                 self.commands.handle(msg, src, now)
+            elif kind == "SET_MODE":
+                self.commands.handle_set_mode(msg, src, now)
             else:
                 self.mission.handle(msg, src, now)
         except Exception:

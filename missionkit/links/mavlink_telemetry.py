@@ -13,7 +13,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mav
 
-from missionkit.links.mavlink_types import Severity, VehicleStatus
+from missionkit.links.mavlink_types import ROVER_MODES, Severity, VehicleStatus
 
 __all__ = [
     "MAX_STATUSTEXT_CHUNKS",
@@ -58,7 +58,11 @@ def _clamp(value: float, low: int, high: int) -> int:
 
 
 def custom_mode_of(status: VehicleStatus, state_names: tuple[str, ...]) -> int:
-    """HEARTBEAT custom_mode: 1-based index of the state in ``state_names``, 0 if unknown."""
+    """HEARTBEAT custom_mode: the Rover number of ``status.mode``
+    (:data:`~missionkit.links.mavlink_types.ROVER_MODES`); without a mode, the 1-based
+    index of the state in ``state_names``, 0 if unknown."""
+    if status.mode:
+        return ROVER_MODES[status.mode]
     try:
         return state_names.index(status.state_name) + 1
     except ValueError:
@@ -70,7 +74,9 @@ def heartbeat(status: VehicleStatus, state_names: tuple[str, ...]) -> Any:
     base_mode = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
     if status.armed:
         base_mode |= mav.MAV_MODE_FLAG_SAFETY_ARMED
-    if status.mission_active:
+    if status.mode == "MANUAL":
+        base_mode |= mav.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+    elif status.mode in ("AUTO", "RTL") or (not status.mode and status.mission_active):
         base_mode |= mav.MAV_MODE_FLAG_AUTO_ENABLED
     if status.fault:
         system_status = mav.MAV_STATE_CRITICAL

@@ -27,8 +27,17 @@ __all__ = [
 Severity = Literal["info", "warning", "critical"]
 """Severity of a STATUSTEXT, mapped to MAV_SEVERITY_INFO / WARNING / CRITICAL."""
 
-EVENT_NAMES = ("arm", "disarm", "start", "pause", "resume", "abort", "rtl")
-"""Names of the events a ground station can raise through COMMAND_LONG / COMMAND_INT."""
+EVENT_NAMES = ("arm", "disarm", "start", "pause", "resume", "abort", "rtl", "hold", "auto",
+               "manual")
+"""Names of the events a ground station can raise through COMMAND_LONG / COMMAND_INT
+(``hold``, ``auto``, ``manual`` and ``rtl`` also through a mode change)."""
+
+ROVER_MODES = {"MANUAL": 0, "HOLD": 4, "AUTO": 10, "RTL": 11}
+"""The modes the boat reports and takes, as ArduPilot Rover numbers them (HEARTBEAT
+custom_mode): MAVProxy's ``mode`` command and QGroundControl name a surface boat's modes
+so. MANUAL: missionkit does not command (disarmed, the RF remote or the ground station
+has the boat); HOLD: station keeping (paused, waiting for the start, a hold failsafe,
+the mission done); AUTO: the mission runs; RTL: going home."""
 
 MAV_CMD_DO_FLIGHTTERMINATION = 185
 _ENDPOINT_PREFIXES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:")
@@ -100,8 +109,10 @@ class VehicleStatus:
         pitch_rad: Pitch, positive bow up.
         yaw_rate_rps: Yaw rate, positive turning to starboard.
         armed: Thrusters armed.
-        state_name: Name of the mission state (its index in ``state_names`` is the
-            HEARTBEAT custom_mode).
+        state_name: Name of the mission state (said as STATUSTEXT on each change; its
+            1-based index in ``state_names`` is the HEARTBEAT custom_mode when ``mode``
+            is not given).
+        mode: One of :data:`ROVER_MODES` (HEARTBEAT custom_mode), or empty.
         fault: Active fault (HEARTBEAT system status CRITICAL), empty if none.
         waypoint_index: Index of the waypoint being steered to (MISSION_CURRENT.seq).
         waypoint_count: Number of waypoints of the active path.
@@ -136,6 +147,7 @@ class VehicleStatus:
     yaw_rate_rps: float = 0.0
     armed: bool = False
     state_name: str = ""
+    mode: str = ""
     fault: str = ""
     waypoint_index: int = 0
     waypoint_count: int = 0

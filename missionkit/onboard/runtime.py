@@ -117,6 +117,8 @@ class OnboardRuntime:
         self._reached_sent: set[int] = set()
         self.commands_sent = 0
         self._gcs_up = False
+        #: The ground station asked for MANUAL: no command is sent until HOLD, AUTO, RTL.
+        self._gcs_manual = False
         #: Set when the broker came back: commands stay zero until a newer fix, then
         #: ramp from zero (:meth:`_ramped`).
         self._resume_from: float | None = None
@@ -410,6 +412,22 @@ class OnboardRuntime:
             self.liveview.publish(t, nav, self.engine.world, result.request, command,
                                   result.state, output=result.output)
 
+    @property
+    def mode(self) -> str:
+        """The mode the ground station is shown (:data:`~missionkit.links.mavlink_types.
+        ROVER_MODES`): MANUAL (disarmed, the remote's or the ground station's), RTL (a
+        return), HOLD (paused, a hold or stop failsafe, not started, done), AUTO."""
+        engine = self.engine
+        if not self.armed or self._operator or self._gcs_manual:
+            return "MANUAL"
+        reason = self.control.overriding
+        if reason.endswith("return"):
+            return "RTL"
+        if (reason or engine.paused or engine.finished
+                or engine.world.mission_started_t_s is None):
+            return "HOLD"
+        return "AUTO"
+
     def _handle(self, cmd: GcsCommand) -> None:
         self._record(
             "gcs_command", name=cmd.name, command_id=cmd.command_id, source=cmd.source_system
@@ -419,10 +437,23 @@ class OnboardRuntime:
         elif cmd.name == "disarm":
             self.armed = False
         elif cmd.name == "rtl":
+            self._gcs_manual = False
             self._failsafe_action("return", "return to launch")
         elif cmd.name == "resume":
             self.control.clear_override()
             self.control.send("resume")
+        elif cmd.name == "hold":  # mode HOLD: station keeping where the boat is
+            self._gcs_manual = False
+            self.control.clear_override()
+            self.control.send("pause")
+        elif cmd.name == "auto":  # mode AUTO: the mission, from where it stands
+            self._gcs_manual = False
+            self.control.clear_override()
+            started = self.engine.world.mission_started_t_s is not None
+            self.control.send("resume" if started else "start")
+        elif cmd.name == "manual":  # mode MANUAL: missionkit lets go of the thrusters
+            self._send(self.control.zero)
+            self._gcs_manual = True
         else:
             self.control.send(cmd.name)
 
@@ -449,7 +480,7 @@ class OnboardRuntime:
             self._failsafe_action(self.config.failsafe.low_battery, "low battery")
 
     def _send(self, command: CtrlCommand | DiffCommand) -> None:
-        if self._operator or not self.mqtt.connected:
+        if self._operator or self._gcs_manual or not self.mqtt.connected:
             return
         command = self._ramped(command)
         result = self.mqtt.publish_command(command)
@@ -494,6 +525,7 @@ class OnboardRuntime:
                 yaw_rate_rps=nav.yaw_rate_rps,
                 armed=self.armed,
                 state_name=result.state,
+                mode=self.mode,
                 fault=self._failsafe,
                 waypoint_index=plan.leg_index + 1 if plan is not None else 0,
                 waypoint_count=len(plan.waypoints) if plan is not None else 0,

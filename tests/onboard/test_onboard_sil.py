@@ -577,3 +577,52 @@ def test_run_takes_this_computers_addresses_from_the_command_line(tmp_path: Path
         capture_output=True, text=True, timeout=60)
     assert out.returncode == 1
     assert "--ins 'localhost': give HOST:PORT" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_ground_station_modes_hold_auto_rtl_manual(rig: dict[str, Any]) -> None:
+    """The modes a ground station sets (DO_SET_MODE, and the SET_MODE message) change
+    what the boat does, and HEARTBEAT's custom_mode (Rover numbers) says which it is in."""
+    from missionkit.links.mavlink_types import ROVER_MODES
+
+    gcs, emu, runtime = rig["gcs"], rig["emu"], rig["runtime"]
+    custom = mavutil.mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+
+    def mode(name: str, message: bool = False) -> None:
+        if message:  # the SET_MODE message, as older ground stations send it
+            gcs.conn.mav.set_mode_send(1, custom, ROVER_MODES[name])
+            ack = gcs.wait("COMMAND_ACK", lambda m: m.command == 11)
+        else:
+            gcs.conn.mav.command_long_send(1, 1, mavutil.mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                           custom, ROVER_MODES[name], 0, 0, 0, 0, 0)
+            ack = gcs.wait("COMMAND_ACK",
+                           lambda m: m.command == mavutil.mavlink.MAV_CMD_DO_SET_MODE)
+        assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+        gcs.wait("HEARTBEAT", lambda m: m.type == mavutil.mavlink.MAV_TYPE_SURFACE_BOAT
+                 and m.custom_mode == ROVER_MODES[name], timeout_s=3.0)
+
+    gcs.wait("HEARTBEAT", lambda m: m.type == mavutil.mavlink.MAV_TYPE_SURFACE_BOAT
+             and m.custom_mode == ROVER_MODES["MANUAL"])  # disarmed
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+    gcs.wait("HEARTBEAT", lambda m: m.custom_mode == ROVER_MODES["HOLD"])  # armed, not started
+    mode("AUTO")  # starts the mission
+    assert wait_until(lambda: max(map(abs, emu.thrusters)) > 0.05, 10.0)
+    assert runtime.engine.state == "legs"
+    mode("HOLD", message=True)
+    assert runtime.engine.paused
+    mode("AUTO")
+    assert not runtime.engine.paused
+    mode("RTL")
+    assert type(runtime._override).__name__ == "ApproachPoint"
+    mode("MANUAL", message=True)
+    assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 2.0)  # missionkit let go
+    sent = runtime.commands_sent
+    time.sleep(0.5)
+    assert runtime.commands_sent == sent
+    mode("AUTO")
+    assert wait_until(lambda: runtime.commands_sent > sent, 2.0)
+    # a mode the boat does not have is refused
+    gcs.conn.mav.command_long_send(1, 1, mavutil.mavlink.MAV_CMD_DO_SET_MODE, 0, custom, 15,
+                                   0, 0, 0, 0, 0)
+    ack = gcs.wait("COMMAND_ACK", lambda m: m.command == mavutil.mavlink.MAV_CMD_DO_SET_MODE)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_DENIED
