@@ -14,8 +14,11 @@ is the same mode change,
 answered with a COMMAND_ACK for command 11 as ArduPilot does. Without the custom-mode
 flag, the base mode's AUTO flag asks for ``auto`` and its MANUAL_INPUT flag for ``manual``.
 
-REQUEST_AUTOPILOT_CAPABILITIES (520) and REQUEST_MESSAGE (512) for AUTOPILOT_VERSION are
-answered by the link itself; every other command gets MAV_RESULT_UNSUPPORTED.
+DO_SET_HOME (179): param1 1 = where the boat is, else param5/param6 latitude/longitude ->
+``set_home``. REQUEST_AUTOPILOT_CAPABILITIES (520), GET_HOME_POSITION (410) and
+REQUEST_MESSAGE (512) for AUTOPILOT_VERSION or HOME_POSITION are answered by the link
+itself (HOME_POSITION DENIED while home is not known); every other command gets
+MAV_RESULT_UNSUPPORTED.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from missionkit.links.mavlink_types import (
     ROVER_MODES,
     GcsCommand,
     MavlinkGcsConfig,
+    VehicleStatus,
 )
 
 __all__ = ["CAPABILITIES", "CommandRouter"]
@@ -45,6 +49,7 @@ CAPABILITIES = (
 """What AUTOPILOT_VERSION advertises: int and float missions, C-cast params, MAVLink 2."""
 
 _MSG_AUTOPILOT_VERSION = 148
+_MSG_HOME_POSITION = 242
 _MSG_SET_MODE = 11
 _MODE_EVENTS = {ROVER_MODES[name]: name.lower() for name in ROVER_MODES}
 
@@ -75,10 +80,12 @@ class CommandRouter:
         config: MavlinkGcsConfig,
         send: Callable[[Any], None],
         on_event: Callable[[GcsCommand], bool | None],
+        status: Callable[[], VehicleStatus] | None = None,
     ) -> None:
         self._config = config
         self._send = send
         self._on_event = on_event
+        self._status = status or VehicleStatus
         self.count = 0
         self.last_result: dict[int, int] = {}
 
@@ -111,12 +118,27 @@ class CommandRouter:
         self.count += 1
         command = int(msg.command)
         param1 = float(msg.param1)
-        if command in (mav.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES, mav.MAV_CMD_REQUEST_MESSAGE):
-            if command == mav.MAV_CMD_REQUEST_MESSAGE and int(param1) != _MSG_AUTOPILOT_VERSION:
+        wanted = int(param1) if command == mav.MAV_CMD_REQUEST_MESSAGE else None
+        if command == mav.MAV_CMD_GET_HOME_POSITION or wanted == _MSG_HOME_POSITION:
+            home = home_position(self._status())
+            self._ack(command, mav.MAV_RESULT_DENIED if home is None else mav.MAV_RESULT_ACCEPTED,
+                      src)
+            if home is not None:
+                self._send(home)
+            return
+        if command == mav.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES or wanted is not None:
+            if wanted is not None and wanted != _MSG_AUTOPILOT_VERSION:
                 self._ack(command, mav.MAV_RESULT_UNSUPPORTED, src)
                 return
             self._ack(command, mav.MAV_RESULT_ACCEPTED, src)
             self._send(_autopilot_version(self._config.system_id))
+            return
+        if command == mav.MAV_CMD_DO_SET_HOME:
+            where = None if param1 >= 0.5 else _lat_lon(msg)
+            if param1 < 0.5 and where is None:
+                self._ack(command, mav.MAV_RESULT_DENIED, src)
+                return
+            self._raise("set_home", mav.MAV_RESULT_ACCEPTED, command, src, now_s, where)
             return
         name, result = self.event_of(command, param1, float(msg.param2))
         self._raise(name, result, command, src, now_s)
@@ -129,10 +151,10 @@ class CommandRouter:
         self._raise(event, result, _MSG_SET_MODE, src, now_s)
 
     def _raise(self, name: str | None, result: int, command: int, src: tuple[int, int],
-               now_s: float) -> None:
+               now_s: float, position: tuple[float, float] | None = None) -> None:
         if name is not None:
             try:
-                answer = self._on_event(GcsCommand(name, now_s, command, src[0]))
+                answer = self._on_event(GcsCommand(name, now_s, command, src[0], position))
             except Exception:
                 result = mav.MAV_RESULT_FAILED
             else:
@@ -142,6 +164,26 @@ class CommandRouter:
     def _ack(self, command: int, result: int, src: tuple[int, int]) -> None:
         self.last_result[command] = result
         self._send(mav.MAVLink_command_ack_message(command, result, 0, 0, src[0], src[1]))
+
+
+def home_position(status: VehicleStatus) -> Any | None:
+    """HOME_POSITION of the status's home (None while it is not known)."""
+    if status.home_lat_deg is None or status.home_lon_deg is None:
+        return None
+    return mav.MAVLink_home_position_message(
+        round(status.home_lat_deg * 1e7), round(status.home_lon_deg * 1e7),
+        round(status.alt_m * 1e3), 0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0)
+
+
+def _lat_lon(msg: Any) -> tuple[float, float] | None:
+    """param5/param6 (COMMAND_LONG degrees) or x/y (COMMAND_INT degE7) as lat, lon."""
+    if msg.get_type() == "COMMAND_INT":
+        lat, lon = msg.x / 1e7, msg.y / 1e7
+    else:
+        lat, lon = float(msg.param5), float(msg.param6)
+    if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0) or (lat == 0.0 and lon == 0.0):
+        return None
+    return lat, lon
 
 
 def _autopilot_version(system_id: int) -> Any:

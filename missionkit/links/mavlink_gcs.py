@@ -23,7 +23,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mav
 
-from missionkit.links.mavlink_commands import CommandRouter
+from missionkit.links.mavlink_commands import CommandRouter, home_position
 from missionkit.links.mavlink_mission import MissionServer
 from missionkit.links.mavlink_params import ParamServer, ParamSetResult, ParamTable
 from missionkit.links.mavlink_telemetry import TELEMETRY, heartbeat, statustext_chunks
@@ -108,7 +108,8 @@ class MavlinkGcsLink:
             self.params, self._send, self.send_text, self._param_changed
         )
         self.commands = CommandRouter(
-            config, self._send, lambda cmd: self._call_command(on_command, cmd)
+            config, self._send, lambda cmd: self._call_command(on_command, cmd),
+            status=lambda: self.status,
         )
 
     # -- lifecycle ----------------------------------------------------------------------
@@ -157,6 +158,11 @@ class MavlinkGcsLink:
             self.send_text(f"fault cleared: {old.fault}", "info")
         if status.armed != old.armed and self._conn is not None:
             self._send(heartbeat(status, self.config.state_names))
+        home = (status.home_lat_deg, status.home_lon_deg)
+        if home != (old.home_lat_deg, old.home_lon_deg) and self._conn is not None:
+            message = home_position(status)  # a new home, as ArduPilot sends it
+            if message is not None:
+                self._send(message)
 
     @property
     def status(self) -> VehicleStatus:

@@ -177,10 +177,10 @@ def gps_raw_int(status: VehicleStatus, time_boot_ms: int) -> Any:
 
 def mission_current(status: VehicleStatus, time_boot_ms: int) -> Any:
     """MISSION_CURRENT: active waypoint index, total and mission state."""
-    if status.waypoint_count == 0:
-        state = mav.MISSION_STATE_NO_MISSION
-    elif status.mission_done:
+    if status.mission_done:  # even in a final state that follows no plan
         state = mav.MISSION_STATE_COMPLETE
+    elif status.waypoint_count == 0:
+        state = mav.MISSION_STATE_NO_MISSION
     elif status.mission_active:
         state = mav.MISSION_STATE_ACTIVE
     else:

@@ -28,7 +28,7 @@ Severity = Literal["info", "warning", "critical"]
 """Severity of a STATUSTEXT, mapped to MAV_SEVERITY_INFO / WARNING / CRITICAL."""
 
 EVENT_NAMES = ("arm", "disarm", "start", "pause", "resume", "abort", "rtl", "hold", "auto",
-               "manual")
+               "manual", "set_home")
 """Names of the events a ground station can raise through COMMAND_LONG / COMMAND_INT
 (``hold``, ``auto``, ``manual`` and ``rtl`` also through a mode change)."""
 
@@ -132,6 +132,8 @@ class VehicleStatus:
         links: The links the boat has (``broker``, ``ins``, ``camera``, ``lidar``,
             ``radar``): present in SYS_STATUS.
         links_down: Those of them down now: unhealthy in SYS_STATUS.
+        home_lat_deg: Home (where RTL returns to), WGS84 degrees; None: not yet known.
+        home_lon_deg: Its longitude.
     """
 
     t_s: float = 0.0
@@ -165,6 +167,8 @@ class VehicleStatus:
     hdop: float | None = None
     links: tuple[str, ...] = ()
     links_down: tuple[str, ...] = ()
+    home_lat_deg: float | None = None
+    home_lon_deg: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -176,12 +180,14 @@ class GcsCommand:
         t_s: Reception time on the link's clock.
         command_id: MAV_CMD id it came from.
         source_system: System id of the ground station that sent it.
+        position: ``set_home``: the new home (lat, lon degrees); None: where the boat is.
     """
 
     name: str
     t_s: float
     command_id: int
     source_system: int
+    position: tuple[float, float] | None = None
 
 
 def _default_rates() -> dict[str, float]:

@@ -107,6 +107,10 @@ class OnboardConfig(_Section):
         "ctrl", description="command the low-level controller with /Ctrl or /Diff"
     )
     log_dir: str = Field("runs", description="where each run writes its log folder")
+    mission_end: Literal["state", "hold", "disarm"] = Field(
+        "state", description="when the mission is done: `state` keeps the final state's own "
+        "action, `hold` keeps station where the boat is, `disarm` disarms"
+    )
     require_arming: bool = Field(
         True, description="thrusters stay at zero until the ground station arms the boat"
     )

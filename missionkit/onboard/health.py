@@ -19,10 +19,16 @@ link never up since the start is said to be down once :data:`START_GRACE_S` has 
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["LINKS", "START_GRACE_S", "STREAM_STALE_S", "LinkChange", "LinkHealth"]
+from missionkit.guidance.mixing import CtrlCommand, DiffCommand
+
+__all__ = ["LINKS", "START_GRACE_S", "STREAM_STALE_S", "LinkChange", "LinkHealth",
+           "ResumeRamp", "judge_links"]
 
 #: Every link the runtime watches, in the order they are reported.
 LINKS = ("broker", "ins", "gcs", "camera", "lidar", "radar")
@@ -101,3 +107,69 @@ class LinkHealth:
     def down(self) -> tuple[str, ...]:
         """The links down now (those not yet known count as down)."""
         return tuple(name for name in self.links if not self._up.get(name))
+
+
+def judge_links(now: float, mqtt: Any, ins: Any, gcs_up: bool, gcs_timeout_s: float,
+                perception: Any) -> list[tuple[str, bool, str]]:
+    """``(link, up, why not)`` of every link, judged now: the MQTT link, the INS client,
+    the ground station's heartbeat, and the perception service's streams."""
+    st = ins.status
+    ins_detail = "not connected" if not st.connected else (
+        "no byte yet" if st.last_rx_t_s is None
+        else f"no byte for {now - st.last_rx_t_s:.1f} s")
+    judged = [("broker", bool(mqtt.connected), "disconnected"),
+              ("ins", st.connected and not st.stale, ins_detail),
+              ("gcs", gcs_up, f"no heartbeat for {gcs_timeout_s:g} s")]
+    if perception is not None:
+        for name, age in perception.stream_ages(now).items():
+            judged.append((name, age is not None and age <= STREAM_STALE_S[name],
+                           "no frame yet" if age is None else f"no frame for {age:.1f} s"))
+    return judged
+
+
+Command = CtrlCommand | DiffCommand
+
+
+class ResumeRamp:
+    """Commanding again after the broker came back: zero until a fix newer than its
+    return, then each command scaled up from zero over ``ramp_s`` (never the command of
+    before the loss at once).
+
+    Args:
+        ramp_s: Time from zero to the full command.
+    """
+
+    def __init__(self, ramp_s: float) -> None:
+        self.ramp_s = ramp_s
+        self._from: float | None = None
+        self._t0: float | None = None
+
+    def lost(self) -> None:
+        """The broker is gone: zero until it is back and a fix is newer."""
+        self._from, self._t0 = math.inf, None
+
+    def back(self, now: float) -> None:
+        """The broker is back (at ``now``, on the clock of the fixes' reception); nothing
+        if it was not lost (the first connection)."""
+        if self._from == math.inf:
+            self._from, self._t0 = now, None
+
+    def apply(self, command: Command, zero: Command, fix_rx_s: float, now: float
+              ) -> tuple[Command, bool]:
+        """The command to send, and whether the ramp began with it."""
+        if self._from is None:
+            return command, False
+        if fix_rx_s <= self._from:
+            return zero, False
+        began = self._t0 is None
+        if began:
+            self._t0 = now
+        k = (now - (self._t0 or now)) / self.ramp_s
+        if k >= 1.0:
+            self._from = self._t0 = None
+            return command, began
+        if isinstance(command, DiffCommand):
+            return dataclasses.replace(command, left=command.left * k,
+                                       right=command.right * k), began
+        return dataclasses.replace(command, speed=command.speed * k,
+                                   turn=command.turn * k), began

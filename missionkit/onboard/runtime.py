@@ -58,8 +58,10 @@ from missionkit.mission.model import Mission
 from missionkit.sim.params import VesselParams
 
 from .config import OnboardConfig
-from .health import STREAM_STALE_S, LinkHealth
+from .health import LinkHealth, ResumeRamp, judge_links
 from .log import RunLog
+from .operator import handle_command
+from .status import mode_of, vehicle_status
 
 __all__ = ["OnboardRuntime", "RunLog"]
 
@@ -117,12 +119,10 @@ class OnboardRuntime:
         self._reached_sent: set[int] = set()
         self.commands_sent = 0
         self._gcs_up = False
+        self._ended = False
         #: The ground station asked for MANUAL: no command is sent until HOLD, AUTO, RTL.
         self._gcs_manual = False
-        #: Set when the broker came back: commands stay zero until a newer fix, then
-        #: ramp from zero (:meth:`_ramped`).
-        self._resume_from: float | None = None
-        self._ramp_t0: float | None = None
+        self._ramp = ResumeRamp(config.failsafe.resume_ramp_s)
         self._status = VehicleStatus()
         if log is not None:
             log.start(self.frame, mission=mission.name)
@@ -322,62 +322,27 @@ class OnboardRuntime:
         """Judge every link (:mod:`missionkit.onboard.health`); a change goes to the log,
         the ground station (STATUSTEXT, SYS_STATUS) and, for the broker, the failsafe."""
         now = self.clock()
-        t = now - self.t0
-        ins = self.ins.status
-        ins_detail = "not connected" if not ins.connected else (
-            "no byte yet" if ins.last_rx_t_s is None
-            else f"no byte for {now - ins.last_rx_t_s:.1f} s")
-        judged = [("broker", self.mqtt.connected, "disconnected"),
-                  ("ins", ins.connected and not ins.stale, ins_detail),
-                  ("gcs", self._gcs_up, f"no heartbeat for {self.config.gcs.timeout_s:g} s")]
-        if self.perception is not None:
-            for name, age in self.perception.stream_ages(now).items():
-                limit = STREAM_STALE_S[name]
-                judged.append((name, age is not None and age <= limit,
-                               "no frame yet" if age is None else f"no frame for {age:.1f} s"))
         changed = False
-        for link, up, detail in judged:
-            change = self.health.update(link, up, t, detail)
+        for link, up, detail in judge_links(now, self.mqtt, self.ins, self._gcs_up,
+                                            self.config.gcs.timeout_s, self.perception):
+            change = self.health.update(link, up, now - self.t0, detail)
             if change is None:
                 continue
             changed = True
             self._record("link", link=link, up=up, detail=change.detail)
             if link != "gcs":  # the ground station's own loss is said by its failsafe
                 self._say(change.text, "info" if up else "critical")
-            if link == "broker":
-                self._broker_changed(up, now)
+            if link == "broker" and up:
+                self._ramp.back(now)
+            elif link == "broker":
+                action = self.config.failsafe.broker_lost
+                self._say(f"no way to the thrusters; once back: {action}", "critical")
+                self._failsafe_action(action, "broker lost")
+                self._ramp.lost()
         if changed:
             self._status = dataclasses.replace(self._status, links=self.health.links,
                                                links_down=self.health.down)
             self.gcs.set_status(self._status)
-
-    def _broker_changed(self, up: bool, now: float) -> None:
-        if not up:
-            action = self.config.failsafe.broker_lost
-            self._say(f"no way to the thrusters; once back: {action}", "critical")
-            self._failsafe_action(action, "broker lost")
-            self._resume_from, self._ramp_t0 = math.inf, None  # zero until it is back
-        else:
-            self._resume_from, self._ramp_t0 = now, None
-
-    def _ramped(self, command: CtrlCommand | DiffCommand) -> CtrlCommand | DiffCommand:
-        """After the broker came back: zero until a fix newer than its return, then the
-        command scaled up from zero over ``failsafe.resume_ramp_s``."""
-        if self._resume_from is None:
-            return command
-        if self._nav_rx_s <= self._resume_from:
-            return self.control.zero
-        now = self.clock()
-        if self._ramp_t0 is None:
-            self._ramp_t0 = now
-            self._say("fresh fix: commanding, ramping from zero", "info")
-        k = (now - self._ramp_t0) / self.config.failsafe.resume_ramp_s
-        if k >= 1.0:
-            self._resume_from = self._ramp_t0 = None
-            return command
-        if isinstance(command, DiffCommand):
-            return dataclasses.replace(command, left=command.left * k, right=command.right * k)
-        return dataclasses.replace(command, speed=command.speed * k, turn=command.turn * k)
 
     def step(self) -> None:
         """One control step on the wall clock (also callable directly by tests)."""
@@ -405,6 +370,7 @@ class OnboardRuntime:
                          colour=event.colour, distance_m=event.distance_m)
             self._say(event.text, _GUARD_SEVERITY[event.mode])
         self._battery_check()
+        self._mission_end(nav)
         command = result.command if self.armed else self.control.zero
         self._send(command)
         self._report(nav, result)
@@ -414,48 +380,15 @@ class OnboardRuntime:
 
     @property
     def mode(self) -> str:
-        """The mode the ground station is shown (:data:`~missionkit.links.mavlink_types.
-        ROVER_MODES`): MANUAL (disarmed, the remote's or the ground station's), RTL (a
-        return), HOLD (paused, a hold or stop failsafe, not started, done), AUTO."""
-        engine = self.engine
-        if not self.armed or self._operator or self._gcs_manual:
-            return "MANUAL"
-        reason = self.control.overriding
-        if reason.endswith("return"):
-            return "RTL"
-        if (reason or engine.paused or engine.finished
-                or engine.world.mission_started_t_s is None):
-            return "HOLD"
-        return "AUTO"
+        """The mode the ground station is shown (:func:`~missionkit.onboard.status.mode_of`)."""
+        return mode_of(self.armed, self._operator or self._gcs_manual, self.control.overriding,
+                       self.engine)
 
     def _handle(self, cmd: GcsCommand) -> None:
         self._record(
             "gcs_command", name=cmd.name, command_id=cmd.command_id, source=cmd.source_system
         )
-        if cmd.name == "arm":
-            self.armed = True
-        elif cmd.name == "disarm":
-            self.armed = False
-        elif cmd.name == "rtl":
-            self._gcs_manual = False
-            self._failsafe_action("return", "return to launch")
-        elif cmd.name == "resume":
-            self.control.clear_override()
-            self.control.send("resume")
-        elif cmd.name == "hold":  # mode HOLD: station keeping where the boat is
-            self._gcs_manual = False
-            self.control.clear_override()
-            self.control.send("pause")
-        elif cmd.name == "auto":  # mode AUTO: the mission, from where it stands
-            self._gcs_manual = False
-            self.control.clear_override()
-            started = self.engine.world.mission_started_t_s is not None
-            self.control.send("resume" if started else "start")
-        elif cmd.name == "manual":  # mode MANUAL: missionkit lets go of the thrusters
-            self._send(self.control.zero)
-            self._gcs_manual = True
-        else:
-            self.control.send(cmd.name)
+        handle_command(self, cmd)
 
     def _failsafe_action(self, action: str, reason: str) -> None:
         nav = self._nav
@@ -470,6 +403,22 @@ class OnboardRuntime:
         elif action == "stop":
             self.control.override(Stop(), f"{reason}: stop")
 
+    def _mission_end(self, nav: NavState) -> None:
+        """Once the mission is done: say so (MISSION_CURRENT goes COMPLETE with the
+        status), and carry out ``mission_end``."""
+        done = self.engine.finished and self.engine.world.mission_started_t_s is not None
+        if done == self._ended:
+            return
+        self._ended = done
+        if not done:  # a new start after the end (Task 3's S0 left again)
+            return
+        end = self.config.mission_end
+        self._say(f"mission complete in {self.engine.state}: {end}", "info")
+        if end == "disarm":
+            self.armed = False
+        elif end == "hold":
+            self.control.override(HoldPosition(nav.x_m, nav.y_m, 3.0), "mission complete: hold")
+
     def _battery_check(self) -> None:
         threshold = self.config.failsafe.low_battery_v
         volts = self.mqtt.status.battery_voltage_v
@@ -482,7 +431,10 @@ class OnboardRuntime:
     def _send(self, command: CtrlCommand | DiffCommand) -> None:
         if self._operator or self._gcs_manual or not self.mqtt.connected:
             return
-        command = self._ramped(command)
+        command, began = self._ramp.apply(command, self.control.zero, self._nav_rx_s,
+                                          self.clock())
+        if began:
+            self._say("fresh fix: commanding, ramping from zero", "info")
         result = self.mqtt.publish_command(command)
         self.commands_sent += 1
         if self.log is not None:
@@ -503,44 +455,13 @@ class OnboardRuntime:
             self._failsafe = text
 
     def _report(self, nav: NavState, result: StepResult) -> None:
-        engine = self.engine
-        out = result.output
-        lat, lon = self.frame.to_geodetic(nav.x_m, nav.y_m)
-        plan = engine.world.active_plan
+        plan = self.engine.world.active_plan
+        if plan is None and self.engine.finished:  # done: the last plan, complete
+            plan = self.engine.world.last_plan
         for idx in sorted(plan.reached - self._reached_sent) if plan is not None else ():
             self.gcs.report_waypoint_reached(idx)
             self._reached_sent.add(idx)
-        fix = self._fix
-        xtrack = out.cross_track_m if out is not None else None
-        desired = out.desired_rad if out is not None else None
-        self._status = VehicleStatus(
-                t_s=nav.t_s,
-                lat_deg=lat,
-                lon_deg=lon,
-                heading_rad=nav.heading_rad,
-                course_rad=nav.course_rad,
-                sog_mps=nav.sog_mps,
-                roll_rad=nav.roll_rad,
-                pitch_rad=nav.pitch_rad,
-                yaw_rate_rps=nav.yaw_rate_rps,
-                armed=self.armed,
-                state_name=result.state,
-                mode=self.mode,
-                fault=self._failsafe,
-                waypoint_index=plan.leg_index + 1 if plan is not None else 0,
-                waypoint_count=len(plan.waypoints) if plan is not None else 0,
-                mission_active=engine.world.mission_started_t_s is not None,
-                mission_done=engine.finished,
-                xtrack_m=xtrack if xtrack is not None else 0.0,
-                wp_dist_m=engine.world.d_wp if plan is not None else 0.0,
-                battery_v=self.mqtt.status.battery_voltage_v,
-                nav_bearing_rad=desired if desired is not None else nav.heading_rad,
-                gps_fix_quality=_fix_quality(fix),
-                num_sats=getattr(fix, "num_sats", None),
-                hdop=getattr(fix, "hdop", None),
-                links=self.health.links,
-                links_down=self.health.down,
-        )
+        self._status = vehicle_status(self, nav, result, plan)
         self.gcs.set_status(self._status)
         for change in result.changes:
             self._record("transition", state=change.dest, trigger=change.trigger)
@@ -556,17 +477,6 @@ class OnboardRuntime:
     def _record(self, kind: str, **data: Any) -> None:
         if self.log is not None:
             self.log.write(self.clock() - self.t0, kind, **data)
-
-
-def _fix_quality(fix: Any) -> int | None:
-    """The fix's GGA quality; for an INS that gives none (``$GPFPD``), 1 (a GPS fix) when
-    its position is valid, 0 when it says it is not."""
-    if fix is None:
-        return None
-    quality = getattr(fix, "fix_quality", None)
-    if quality is not None:
-        return int(quality)
-    return 1 if fix.is_valid else 0
 
 
 def _values(command: CtrlCommand | DiffCommand) -> tuple[float, float]:

@@ -142,6 +142,9 @@ def test_mission_current_states() -> None:
     assert mission_current(waiting, 0).mission_state == mav.MISSION_STATE_NOT_STARTED
     done = VehicleStatus(waypoint_count=4, waypoint_index=3, mission_done=True)
     assert mission_current(done, 0).mission_state == mav.MISSION_STATE_COMPLETE
+    # done in a final state that follows no plan: still COMPLETE, not NO_MISSION
+    ended = VehicleStatus(mission_active=True, mission_done=True)
+    assert mission_current(ended, 0).mission_state == mav.MISSION_STATE_COMPLETE
 
 
 # -- STATUSTEXT chunking ---------------------------------------------------------------

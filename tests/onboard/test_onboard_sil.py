@@ -247,6 +247,12 @@ def test_ground_station_tunes_starts_and_sees_the_mission_finish(rig: dict[str, 
     gcs.wait("MISSION_ITEM_REACHED", timeout_s=30.0)
     gcs.wait("STATUSTEXT", lambda m: "-> done" in m.text, timeout_s=40.0)
     assert runtime.engine.finished
+    # the end is reported: a text, MISSION_CURRENT COMPLETE, HOLD (the final state stops)
+    if not any("mission complete in done" in t for t in gcs.texts):  # (said already?)
+        gcs.wait("STATUSTEXT", lambda m: "mission complete in done" in m.text, timeout_s=2.0)
+    assert runtime.gcs.status.mission_done  # MISSION_CURRENT COMPLETE (MAVLink 2 field)
+    gcs.wait("HEARTBEAT", lambda m: m.type == mavutil.mavlink.MAV_TYPE_SURFACE_BOAT
+             and m.custom_mode == 4, timeout_s=3.0)
     x, y = emu.sim.truth().x_m, emu.sim.truth().y_m
     assert math.hypot(x - 15.0, y - 12.0) < 6.0  # done 3 m before the end, plus the corner
     assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 2.0)  # final state: stopped
@@ -367,8 +373,10 @@ def test_broker_restart_mid_mission(rig: dict[str, Any]) -> None:
     links = [(r["link"], r["up"]) for r in records if r["kind"] == "link"]
     lost = links.index(("broker", False))
     assert ("broker", True) in links[lost:]
+    lost_t = next(r["t_s"] for r in records if r["kind"] == "link" and r["link"] == "broker"
+                  and not r["up"])
     back = next(r["t_s"] for r in records if r["kind"] == "link" and r["link"] == "broker"
-                and r["up"])
+                and r["up"] and r["t_s"] > lost_t)
     after = [r for r in records if r["kind"] == "command" and r["t_s"] > back]
     moving = [r for r in after if max(map(abs, r["values"])) > 0.0]
     assert moving, after[:5]
@@ -626,3 +634,37 @@ def test_ground_station_modes_hold_auto_rtl_manual(rig: dict[str, Any]) -> None:
                                    0, 0, 0, 0, 0)
     ack = gcs.wait("COMMAND_ACK", lambda m: m.command == mavutil.mavlink.MAV_CMD_DO_SET_MODE)
     assert ack.result == mavutil.mavlink.MAV_RESULT_DENIED
+
+
+def test_mission_end_disarm(rig: dict[str, Any]) -> None:
+    gcs, runtime = rig["gcs"], rig["runtime"]
+    runtime.config = runtime.config.model_copy(update={"mission_end": "disarm"})
+    arm_and_start(gcs)
+    gcs.wait("STATUSTEXT", lambda m: "mission complete in done: disarm" in m.text,
+             timeout_s=45.0)
+    gcs.wait("HEARTBEAT", lambda m: m.type == mavutil.mavlink.MAV_TYPE_SURFACE_BOAT
+             and not m.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED, timeout_s=3.0)
+    assert not runtime.armed
+
+
+def test_home_position_asked_and_set(rig: dict[str, Any]) -> None:
+    gcs, runtime = rig["gcs"], rig["runtime"]
+    arm_and_start(gcs)
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_GET_HOME_POSITION)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+    home = gcs.wait("HOME_POSITION")
+    x, y = runtime.frame.to_local(home.latitude / 1e7, home.longitude / 1e7)
+    assert math.hypot(x, y) < 1.0  # where the boat was at its first fix: the origin
+    lat, lon = runtime.frame.to_geodetic(5.0, -4.0)
+    gcs.conn.mav.command_long_send(1, 1, mavutil.mavlink.MAV_CMD_DO_SET_HOME, 0,
+                                   0, 0, 0, 0, lat, lon, 0)
+    ack = gcs.wait("COMMAND_ACK", lambda m: m.command == mavutil.mavlink.MAV_CMD_DO_SET_HOME)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+    moved = gcs.wait("HOME_POSITION", lambda m: abs(m.latitude / 1e7 - lat) < 1e-5,
+                     timeout_s=3.0)  # sent at once when home changes
+    assert abs(moved.longitude / 1e7 - lon) < 1e-5  # COMMAND_LONG params are float32
+    ack = gcs.command(mavutil.mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+    assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
+    assert wait_until(lambda: type(runtime._override).__name__ == "ApproachPoint", 2.0)
+    target = runtime._override
+    assert math.hypot(target.x_m - 5.0, target.y_m + 4.0) < 1.0  # float32 lat/lon
