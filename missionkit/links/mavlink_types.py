@@ -134,6 +134,8 @@ class VehicleStatus:
         links_down: Those of them down now: unhealthy in SYS_STATUS.
         home_lat_deg: Home (where RTL returns to), WGS84 degrees; None: not yet known.
         home_lon_deg: Its longitude.
+        inside_fence: The boat is inside the mission's geofence (None: no geofence):
+            SYS_STATUS's GEOFENCE bit present, enabled and healthy while inside.
     """
 
     t_s: float = 0.0
@@ -169,6 +171,7 @@ class VehicleStatus:
     links_down: tuple[str, ...] = ()
     home_lat_deg: float | None = None
     home_lon_deg: float | None = None
+    inside_fence: bool | None = None
 
 
 @dataclass(frozen=True, slots=True)

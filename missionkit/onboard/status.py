@@ -15,6 +15,7 @@ from missionkit.control import StepResult
 from missionkit.engine.world import Plan
 from missionkit.guidance.state import NavState
 from missionkit.links.mavlink_types import VehicleStatus
+from missionkit.mission.geometry import point_in_polygon
 
 __all__ = ["fix_quality", "mode_of", "vehicle_status"]
 
@@ -83,4 +84,12 @@ def vehicle_status(rt: Any, nav: NavState, result: StepResult,
         links_down=rt.health.down,
         home_lat_deg=home[0] if home is not None else None,
         home_lon_deg=home[1] if home is not None else None,
+        inside_fence=_inside_fence(engine.mission, nav),
     )
+
+
+def _inside_fence(mission: Any, nav: NavState) -> bool | None:
+    fence = mission.limits.geofence
+    if not fence:
+        return None
+    return point_in_polygon((nav.x_m, nav.y_m), [p.as_tuple() for p in fence])

@@ -316,3 +316,17 @@ def test_mission_server_never_raises_and_keeps_valid_items(steps: list[tuple[Any
     for points in uploads:
         assert all(-90.0 <= lat <= 90.0 for lat, _ in points)
     assert all(m.get_type().startswith("MISSION_") for m in sent)
+
+
+def test_sys_status_geofence_bit_is_healthy_inside_the_fence() -> None:
+    from missionkit.links.mavlink_telemetry import sys_status
+
+    fence = mav.MAV_SYS_STATUS_GEOFENCE
+    inside = sys_status(VehicleStatus(heading_rad=0.0, inside_fence=True), 0)
+    assert inside.onboard_control_sensors_present & fence
+    assert inside.onboard_control_sensors_health & fence  # MAVProxy: no "fence breach"
+    outside = sys_status(VehicleStatus(heading_rad=0.0, inside_fence=False), 0)
+    assert outside.onboard_control_sensors_present & fence
+    assert not outside.onboard_control_sensors_health & fence
+    none = sys_status(VehicleStatus(heading_rad=0.0), 0)
+    assert not none.onboard_control_sensors_present & fence
