@@ -118,10 +118,12 @@ def sys_status(status: VehicleStatus, time_boot_ms: int) -> Any:
             healthy &= ~bits
         elif link != "ins":  # the INS's bits say its fix and heading, above
             healthy |= bits
-    if status.inside_fence is not None:  # a fence, and whether the boat is inside it
+    # The fence bit is healthy unless the boat is outside a fence (as ArduPilot sets it:
+    # MAVProxy says "fence breach" when it turns unhealthy, from its start on).
+    if status.inside_fence is not None:
         sensors |= mav.MAV_SYS_STATUS_GEOFENCE
-        if status.inside_fence:
-            healthy |= mav.MAV_SYS_STATUS_GEOFENCE
+    if status.inside_fence is not False:
+        healthy |= mav.MAV_SYS_STATUS_GEOFENCE
     voltage_mv = _U16_UNKNOWN
     if status.battery_v is not None:
         voltage_mv = _clamp(status.battery_v * 1e3, 0, 65534)

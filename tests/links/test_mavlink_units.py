@@ -330,3 +330,4 @@ def test_sys_status_geofence_bit_is_healthy_inside_the_fence() -> None:
     assert not outside.onboard_control_sensors_health & fence
     none = sys_status(VehicleStatus(heading_rad=0.0), 0)
     assert not none.onboard_control_sensors_present & fence
+    assert none.onboard_control_sensors_health & fence  # no fence, no breach to say
