@@ -61,7 +61,7 @@ from .config import OnboardConfig
 from .health import LinkHealth, ResumeRamp, judge_links
 from .log import RunLog
 from .operator import handle_command
-from .status import mode_of, vehicle_status
+from .status import mode_of, publish_plan, vehicle_status
 
 __all__ = ["OnboardRuntime", "RunLog"]
 
@@ -120,6 +120,7 @@ class OnboardRuntime:
         self.commands_sent = 0
         self._gcs_up = False
         self._ended = False
+        self._published: tuple[tuple[float, float], ...] | None = None  # the GCS's mission
         #: The ground station asked for MANUAL: no command is sent until HOLD, AUTO, RTL.
         self._gcs_manual = False
         self._ramp = ResumeRamp(config.failsafe.resume_ramp_s)
@@ -279,7 +280,8 @@ class OnboardRuntime:
         local = [self.frame.to_local(lat, lon) for lat, lon in points]
         new = mission_with_waypoints(self.engine.mission, local)
         answer = self.engine.request_swap(new)
-        self._say(f"mission upload of {len(points)} waypoints: {answer.message}", "info")
+        self._say(f"upload of {len(points)} waypoints (was {len(self.gcs.mission.items)}): "
+                  f"{answer.message}", "info")
 
     def _on_gcs_link(self, up: bool) -> None:
         self._record("gcs_link", up=up)
@@ -461,6 +463,7 @@ class OnboardRuntime:
         for idx in sorted(plan.reached - self._reached_sent) if plan is not None else ():
             self.gcs.report_waypoint_reached(idx)
             self._reached_sent.add(idx)
+        self._published = publish_plan(self.gcs, self.frame, plan, self._published)
         self._status = vehicle_status(self, nav, result, plan)
         self.gcs.set_status(self._status)
         for change in result.changes:

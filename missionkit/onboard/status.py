@@ -3,7 +3,8 @@
 :func:`vehicle_status` builds the :class:`~missionkit.links.mavlink_types.VehicleStatus`
 the runtime hands the MAVLink link after each control step (position, attitude, the
 mission state and mode, plan progress, faults, battery, the INS's quality, link health,
-home); :func:`mode_of` is the mode shown (ArduPilot Rover's names, see
+home); :func:`publish_plan` keeps the running plan downloadable as the MAVLink
+mission; :func:`mode_of` is the mode shown (ArduPilot Rover's names, see
 :data:`~missionkit.links.mavlink_types.ROVER_MODES`).
 """
 
@@ -17,7 +18,7 @@ from missionkit.guidance.state import NavState
 from missionkit.links.mavlink_types import VehicleStatus
 from missionkit.mission.geometry import point_in_polygon
 
-__all__ = ["fix_quality", "mode_of", "vehicle_status"]
+__all__ = ["fix_quality", "mode_of", "publish_plan", "vehicle_status"]
 
 
 def mode_of(armed: bool, let_go: bool, overriding: str, engine: Any) -> str:
@@ -31,6 +32,19 @@ def mode_of(armed: bool, let_go: bool, overriding: str, engine: Any) -> str:
             engine.world.mission_started_t_s is None):
         return "HOLD"
     return "AUTO"
+
+
+def publish_plan(gcs: Any, frame: Any, plan: Plan | None,
+                 published: tuple[tuple[float, float], ...] | None
+                 ) -> tuple[tuple[float, float], ...] | None:
+    """Hand the MAVLink link the running plan's waypoints as its mission (what a ground
+    station's download gets: item k is the plan's waypoint k, as MISSION_CURRENT counts)
+    when they are not the ``published`` ones and no transfer is under way; returns the
+    waypoints published now."""
+    if plan is None or plan.waypoints == published or gcs.mission.busy:
+        return published
+    gcs.set_mission([frame.to_geodetic(x, y) for x, y in plan.waypoints])
+    return plan.waypoints
 
 
 def fix_quality(fix: Any) -> int | None:

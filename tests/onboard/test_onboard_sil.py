@@ -668,3 +668,21 @@ def test_home_position_asked_and_set(rig: dict[str, Any]) -> None:
     assert wait_until(lambda: type(runtime._override).__name__ == "ApproachPoint", 2.0)
     target = runtime._override
     assert math.hypot(target.x_m - 5.0, target.y_m + 4.0) < 1.0  # float32 lat/lon
+
+
+def test_the_running_plan_downloads_as_the_mission(rig: dict[str, Any]) -> None:
+    gcs, runtime = rig["gcs"], rig["runtime"]
+    arm_and_start(gcs)
+    assert wait_until(lambda: runtime.engine.state == "legs", 5.0)
+    assert wait_until(lambda: len(runtime.gcs.mission.items) == 3, 3.0)
+    gcs.conn.mav.mission_request_list_send(1, 1)
+    count = gcs.wait("MISSION_COUNT")
+    assert count.count == 3  # the YAML mission's follow_path: (0, 0), (15, 0), (15, 12)
+    points = []
+    for seq in range(count.count):
+        gcs.conn.mav.mission_request_int_send(1, 1, seq)
+        item = gcs.wait("MISSION_ITEM_INT", lambda m, s=seq: m.seq == s)
+        points.append(runtime.frame.to_local(item.x / 1e7, item.y / 1e7))
+    gcs.conn.mav.mission_ack_send(1, 1, mavutil.mavlink.MAV_MISSION_ACCEPTED)
+    for (x, y), (ex, ey) in zip(points, [(0.0, 0.0), (15.0, 0.0), (15.0, 12.0)], strict=True):
+        assert math.hypot(x - ex, y - ey) < 0.05
