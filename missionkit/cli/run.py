@@ -94,9 +94,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"missionkit run: warning: {vessel} has no usable vessel model ({exc}); the "
               "autopilot runs without its speed table and thrust balance", file=sys.stderr)
     folder = Path(config.log_dir) / time.strftime(f"{mission.name}-%Y%m%d-%H%M%S")
-    runtime = OnboardRuntime(
-        mission, config, registry, log=RunLog(folder), vessel_path=vessel, vessel=model
-    )
+    log = RunLog(folder)
+    # what `missionkit score` and `report` read of the run folder besides the log
+    log.run_folder.files = {"mission": str(Path(args.mission).resolve()),
+                            "vessel": str(vessel.resolve())}
+    if model is not None:
+        log.run_folder.hull = (model.length_m, model.beam_m)
+    runtime = OnboardRuntime(mission, config, registry, log=log, vessel_path=vessel,
+                             vessel=model)
     done = threading.Event()
 
     def stop(_sig: int, _frame: Any) -> None:

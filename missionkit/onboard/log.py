@@ -2,7 +2,8 @@
 
 ``log.jsonl`` holds one JSON object a line; ``run.mcap`` beside it (when foxglove-sdk
 is installed) the same records plus the INS solutions and the raw link traffic
-(:mod:`missionkit.logs.onboard`).
+(:mod:`missionkit.logs.onboard`); ``timeseries.csv``, ``summary.json`` and ``scene.json``
+make the folder a run folder as a simulated run's (:mod:`missionkit.onboard.folder`).
 
 **Durability.** A boat's run usually ends badly by power loss or a kill, not by a clean
 stop, so the log is kept on disk as it goes: every :data:`SYNC_S` a background thread
@@ -27,6 +28,8 @@ from typing import Any
 
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
+
+from .folder import OnboardFolder
 
 __all__ = ["DURABLE_KINDS", "SYNC_S", "RunLog"]
 
@@ -65,14 +68,22 @@ class RunLog:
                 self.mcap = OnboardMcapSink(folder / "run.mcap")
             except McapLogError as exc:
                 _LOG.warning("no MCAP log: %s", exc)
+        #: timeseries.csv, summary.json, scene.json: the run folder the scorers read.
+        self.run_folder = OnboardFolder(folder)
         self._closed = threading.Event()
         self._syncer = threading.Thread(target=self._sync_loop, args=(sync_s,),
                                         name="runlog-sync", daemon=True)
         self._syncer.start()
 
+    def tick(self, t_s: float, nav: NavState, result: Any, command: Any, mode: str) -> None:
+        """One control step, for the run folder's time series."""
+        with self._lock:
+            self.run_folder.row(t_s, nav, result, command, mode)
+
     def start(self, frame: LocalFrame | None, **description: Any) -> None:
         """The mission's frame (for the MCAP fixes) and what runs (mission, vessel); the
         JSONL log's ``start`` record has them with the wall clock of run time 0."""
+        self.run_folder.mission = str(description.get("mission", ""))
         line = json.dumps({"t_s": 0.0, "kind": "start", "wall_clock_s": round(time.time(), 3),
                            **description}, default=str)
         with self._lock:
@@ -90,6 +101,9 @@ class RunLog:
             self._dirty = True
         if self.mcap is not None:
             self.mcap.record(t_s, kind, data)
+        if kind == "transition":
+            self.run_folder.transition(t_s, str(data.get("source", "")),
+                                       str(data.get("state", "")), str(data.get("trigger", "")))
         if kind in DURABLE_KINDS:
             self.sync()
 
@@ -127,7 +141,9 @@ class RunLog:
         while not self._closed.wait(period_s):
             self.sync()
 
-    def close(self) -> None:
+    def close(self, engine: Any = None, victory_radius_m: float = float("nan")) -> None:
+        """Write out and close everything; with the ``engine``, the run folder's summary
+        (completed, final state) and scene (the plans flown, the balls tracked)."""
         self._closed.set()
         if self._syncer is not threading.current_thread():
             self._syncer.join(2.0)
@@ -136,5 +152,6 @@ class RunLog:
                 self._fh.flush()
                 os.fsync(self._fh.fileno())
                 self._fh.close()
+            self.run_folder.close(engine, victory_radius_m)
         if self.mcap is not None:
             self.mcap.close()

@@ -42,7 +42,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from missionkit.control import PARAMS, ControlStep, StepResult, Tuning
+from missionkit.control import ControlStep, StepResult, Tuning
 from missionkit.engine.registry import Registry
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.mixing import CtrlCommand, DiffCommand
@@ -52,7 +52,7 @@ from missionkit.links.ins_nav import fix_to_nav_state
 from missionkit.links.ins_tcp import InsTcpClient
 from missionkit.links.liveview import LiveView
 from missionkit.links.mavlink_gcs import MavlinkGcsLink
-from missionkit.links.mavlink_types import GcsCommand, MavlinkGcsConfig, ParamSpec, VehicleStatus
+from missionkit.links.mavlink_types import GcsCommand, VehicleStatus
 from missionkit.links.mqtt_link import MqttLink
 from missionkit.mission.model import Mission
 from missionkit.sim.params import VesselParams
@@ -61,7 +61,7 @@ from .config import OnboardConfig
 from .health import LinkHealth, ResumeRamp, judge_links
 from .log import RunLog
 from .operator import handle_command
-from .status import mode_of, publish_plan, vehicle_status
+from .status import gcs_config, mode_of, publish_plan, vehicle_status
 
 __all__ = ["OnboardRuntime", "RunLog"]
 
@@ -131,7 +131,7 @@ class OnboardRuntime:
         self.mqtt = MqttLink(config.mqtt, clock, on_mode_change=self._on_mode,
                              on_traffic=self._traffic("mqtt"))
         self.gcs = MavlinkGcsLink(
-            self._gcs_config(mission),
+            gcs_config(self.config.gcs, self.control.tuning.as_dict(), mission),
             clock,
             on_command=self._on_command,
             on_param_change=self._on_param,
@@ -163,23 +163,6 @@ class OnboardRuntime:
     @property
     def _override(self) -> Any:
         return self.control._override
-
-    def _gcs_config(self, mission: Mission) -> MavlinkGcsConfig:
-        g = self.config.gcs
-        values = self.control.tuning.as_dict()
-        params = {
-            name: ParamSpec(values[p.key], "float", p.low, p.high, p.doc)
-            for name, p in PARAMS.items()
-        }
-        key = bytes.fromhex(g.signing_key_hex) if g.signing_key_hex else None
-        return MavlinkGcsConfig(
-            endpoint=g.endpoint,
-            system_id=g.system_id,
-            params=params,
-            state_names=tuple(mission.states),
-            gcs_timeout_s=g.timeout_s,
-            signing_key=key,
-        )
 
     def _perception(self, vessel_path: Path | None) -> Any:
         s = self.config.sensors
@@ -232,7 +215,7 @@ class OnboardRuntime:
         if self.liveview is not None:
             self.liveview.stop()
         if self.log is not None:
-            self.log.close()
+            self.log.close(self.engine, self.control.tuning.victory_radius_m)
 
     # -- callbacks from the links' threads ---------------------------------------------
 
@@ -375,6 +358,8 @@ class OnboardRuntime:
         self._mission_end(nav)
         command = result.command if self.armed else self.control.zero
         self._send(command)
+        if self.log is not None:
+            self.log.tick(t, nav, result, command, self.mode)
         self._report(nav, result)
         if self.liveview is not None:
             self.liveview.publish(t, nav, self.engine.world, result.request, command,
@@ -467,7 +452,8 @@ class OnboardRuntime:
         self._status = vehicle_status(self, nav, result, plan)
         self.gcs.set_status(self._status)
         for change in result.changes:
-            self._record("transition", state=change.dest, trigger=change.trigger)
+            self._record("transition", state=change.dest, trigger=change.trigger,
+                         source=change.source)
 
     def _say(self, text: str, severity: str) -> None:
         _LOG.info(text)

@@ -12,13 +12,24 @@ from __future__ import annotations
 
 from typing import Any
 
-from missionkit.control import StepResult
+from missionkit.control import PARAMS, StepResult
 from missionkit.engine.world import Plan
 from missionkit.guidance.state import NavState
-from missionkit.links.mavlink_types import VehicleStatus
+from missionkit.links.mavlink_types import MavlinkGcsConfig, ParamSpec, VehicleStatus
 from missionkit.mission.geometry import point_in_polygon
 
-__all__ = ["fix_quality", "mode_of", "publish_plan", "vehicle_status"]
+__all__ = ["fix_quality", "gcs_config", "mode_of", "publish_plan", "vehicle_status"]
+
+
+def gcs_config(gcs: Any, tuning: dict[str, float], mission: Any) -> MavlinkGcsConfig:
+    """The MAVLink link's configuration: the vessel file's `onboard.gcs` section, the
+    live parameters with their values in force, the mission's state names."""
+    params = {name: ParamSpec(tuning[p.key], "float", p.low, p.high, p.doc)
+              for name, p in PARAMS.items()}
+    key = bytes.fromhex(gcs.signing_key_hex) if gcs.signing_key_hex else None
+    return MavlinkGcsConfig(endpoint=gcs.endpoint, system_id=gcs.system_id, params=params,
+                            state_names=tuple(mission.states), gcs_timeout_s=gcs.timeout_s,
+                            signing_key=key)
 
 
 def mode_of(armed: bool, let_go: bool, overriding: str, engine: Any) -> str:

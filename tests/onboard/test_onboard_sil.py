@@ -562,6 +562,10 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
     assert commands
     newest = max(m.data["t_s"] for m in commands)
     assert run_t_at_kill - newest < 1.5, (run_t_at_kill, newest)
+    # and the killed run is still a run folder the scorer reads (not completed)
+    score = subprocess.run([sys.executable, "-m", "missionkit", "score", str(folder)],
+                           capture_output=True, text=True, timeout=60)
+    assert score.returncode == 1 and "not completed" in score.stdout, score.stdout + score.stderr
 
 
 def test_run_takes_this_computers_addresses_from_the_command_line(tmp_path: Path) -> None:
@@ -686,3 +690,60 @@ def test_the_running_plan_downloads_as_the_mission(rig: dict[str, Any]) -> None:
     gcs.conn.mav.mission_ack_send(1, 1, mavutil.mavlink.MAV_MISSION_ACCEPTED)
     for (x, y), (ex, ey) in zip(points, [(0.0, 0.0), (15.0, 0.0), (15.0, 12.0)], strict=True):
         assert math.hypot(x - ex, y - ey) < 0.05
+
+
+def test_an_onboard_run_is_a_run_folder_score_and_report_read(tmp_path: Path) -> None:
+    """`missionkit run` writes timeseries.csv, summary.json and scene.json beside its log:
+    `missionkit score` and `missionkit report` work on it as on a simulated run."""
+    import json
+
+    broker = _links.Broker(tmp_path)
+    broker.start()
+    sim = Simulator(load_vessel(ROOT / "vessels/iivc_catamaran.yaml"),
+                    load_world(ROOT / "worlds/calm.yaml"), seed=2)
+    emu = LowLevelEmulator(sim, make_config(broker_port=broker.port, nmea_port=0))
+    emu.start()
+    proc: subprocess.Popen[str] | None = None
+    gcs: GroundStation | None = None
+    try:
+        assert emu.wait_connected(5.0)
+        gcs_port = free_port(socket.SOCK_DGRAM)
+        mission = tmp_path / "m.yaml"
+        mission.write_text(MISSION)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "missionkit", "run", str(mission),
+             "--vessel", str(ROOT / "vessels/iivc_catamaran.yaml"),
+             "--ins", f"127.0.0.1:{emu.nmea_port}", "--broker", f"127.0.0.1:{broker.port}",
+             "--gcs", f"udpin:127.0.0.1:{gcs_port}", "--log-dir", str(tmp_path / "runs")],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert proc.stdout is not None and "running" in proc.stdout.readline()
+        gcs = GroundStation(gcs_port)
+        arm_and_start(gcs)
+        gcs.wait("STATUSTEXT", lambda m: "mission complete" in m.text, timeout_s=60.0)
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=15)
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+        if gcs is not None:
+            gcs.close()
+        emu.stop()
+        broker.stop()
+    (folder,) = (tmp_path / "runs").iterdir()
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["completed"] and summary["final_state"] == "done"
+    assert summary["truth"] == "ins"
+    assert [t["to"] for t in summary["transitions"]] == ["legs", "done"]
+    scene = json.loads((folder / "scene.json").read_text())
+    assert scene["files"]["mission"] == str(mission.resolve())
+    assert scene["hull"]["length_m"] == 2.5 and scene["paths"]
+    rows = (folder / "timeseries.csv").read_text().splitlines()
+    assert rows[0].startswith("t_s,x_m,y_m") and len(rows) > 100
+    score = subprocess.run([sys.executable, "-m", "missionkit", "score", str(folder)],
+                           capture_output=True, text=True, timeout=60)
+    assert score.returncode == 0, score.stdout + score.stderr
+    assert "completed" in score.stdout
+    report = subprocess.run([sys.executable, "-m", "missionkit", "report", str(folder)],
+                            capture_output=True, text=True, timeout=120)
+    assert report.returncode == 0, report.stdout + report.stderr
+    assert (folder / "report" / "trajectory.png").stat().st_size > 10_000
