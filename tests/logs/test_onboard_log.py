@@ -83,7 +83,9 @@ def test_without_mcap_only_the_jsonl_log(tmp_path: Path) -> None:
     log.traffic(0.1, "mqtt", "out", "/Ctrl", b"x")
     log.write(0.1, "text", text="hello", severity="info")
     log.close()
-    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["log.jsonl"]
+    # no run.mcap; the JSONL log and the run folder's files
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == [
+        "log.jsonl", "scene.json", "summary.json", "timeseries.csv"]
 
 
 def test_mqtt_link_taps_what_it_receives(tmp_path: Path) -> None:
