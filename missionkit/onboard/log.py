@@ -75,7 +75,8 @@ class RunLog:
                                         name="runlog-sync", daemon=True)
         self._syncer.start()
 
-    def tick(self, t_s: float, nav: NavState, result: Any, command: Any, mode: str) -> None:
+    def record_step(self, t_s: float, nav: NavState, result: Any, command: Any,
+                    mode: str) -> None:
         """One control step, for the run folder's time series."""
         with self._lock:
             self.run_folder.row(t_s, nav, result, command, mode)

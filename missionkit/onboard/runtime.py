@@ -359,7 +359,7 @@ class OnboardRuntime:
         command = result.command if self.armed else self.control.zero
         self._send(command)
         if self.log is not None:
-            self.log.tick(t, nav, result, command, self.mode)
+            self.log.record_step(t, nav, result, command, self.mode)
         self._report(nav, result)
         if self.liveview is not None:
             self.liveview.publish(t, nav, self.engine.world, result.request, command,
