@@ -277,11 +277,7 @@ def _read(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFil
     from mcap.reader import make_reader
 
     out = RunLogFile(p)
-    decoder: Any = None
-    if decode_protobuf:
-        from mcap_protobuf.decoder import DecoderFactory
-
-        decoder = DecoderFactory()
+    decoder = _protobuf_decoder(decode_protobuf)
     decoders: dict[int, Any] = {}
     with p.open("rb") as fh:
         reader = make_reader(fh)
@@ -302,6 +298,15 @@ def _read(p: Path, decode_protobuf: bool, topics: list[str] | None) -> RunLogFil
     for msgs in out.messages.values():
         msgs.sort(key=_log_time)
     return out
+
+
+def _protobuf_decoder(wanted: bool) -> Any:
+    """mcap-protobuf's decoder factory, if protobuf messages are to be decoded."""
+    if not wanted:
+        return None
+    from mcap_protobuf.decoder import DecoderFactory
+
+    return DecoderFactory()
 
 
 def _add(out: RunLogFile, schema: Any, channel: Any, message: Any, decoder: Any,
@@ -340,11 +345,7 @@ def _read_truncated(p: Path, decode_protobuf: bool, topics: list[str] | None) ->
     from mcap.stream_reader import StreamReader
 
     out = RunLogFile(p, truncated=True)
-    decoder: Any = None
-    if decode_protobuf:
-        from mcap_protobuf.decoder import DecoderFactory
-
-        decoder = DecoderFactory()
+    decoder = _protobuf_decoder(decode_protobuf)
     decoders: dict[int, Any] = {}
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}

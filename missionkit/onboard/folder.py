@@ -7,7 +7,8 @@ Beside ``log.jsonl`` and ``run.mcap`` an onboard run writes what ``missionkit sc
   guidance's desired heading and speed, the command sent. There is no ground truth on a
   boat: the ``true_*`` columns hold the INS solution (``summary.json`` says
   ``"truth": "ins"``), so the scorers judge the navigated track. Rows are written out
-  every :data:`FLUSH_S`, so a killed run keeps them to within that.
+  with the run log (:data:`~missionkit.onboard.log.SYNC_S`), so a killed run keeps
+  them to within that.
 - ``summary.json``: mission, completed, final state, duration, the transitions; written
   again at each transition (a killed run keeps the last) and at the end.
 - ``scene.json``: the hull, the plans flown (as the planned paths), the balls the boat
@@ -19,19 +20,18 @@ from __future__ import annotations
 
 import json
 import math
-import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["COLUMNS", "FLUSH_S", "OnboardFolder"]
+from missionkit.guidance.mixing import mix
+
+__all__ = ["COLUMNS", "OnboardFolder"]
 
 #: The time series' columns (a subset of a simulated run's; the others read as NaN).
 COLUMNS = ("t_s", "x_m", "y_m", "heading_rad", "course_rad", "sog_mps", "true_x_m",
            "true_y_m", "true_heading_rad", "true_sog_mps", "cross_track_m",
            "true_cross_track_m", "state", "mode", "desired_rad", "desired_speed_mps",
            "cmd_speed", "cmd_turn", "cmd_left", "cmd_right")
-#: Longest time a row waits in memory.
-FLUSH_S = 0.5
 
 
 def _cell(v: Any) -> str:
@@ -51,7 +51,6 @@ class OnboardFolder:
         self.folder = folder
         self._fh = (folder / "timeseries.csv").open("w", encoding="utf-8")
         self._fh.write(",".join(COLUMNS) + "\n")
-        self._flushed = time.monotonic()
         self.mission = ""
         #: Mission and vessel files (``scene.json``'s ``files``).
         self.files: dict[str, str] = {}
@@ -69,8 +68,8 @@ class OnboardFolder:
         turn = getattr(command, "turn", None)
         left = getattr(command, "left", None)
         right = getattr(command, "right", None)
-        if speed is not None and left is None:  # /Ctrl: the mix the controller makes
-            left, right = max(-1.0, min(1.0, speed + turn)), max(-1.0, min(1.0, speed - turn))
+        if speed is not None and turn is not None:  # /Ctrl: the mix the controller makes
+            left, right = mix(speed, turn)
         xtrack = out.cross_track_m if out is not None else None
         cells = (t_s, nav.x_m, nav.y_m, nav.heading_rad, nav.course_rad, nav.sog_mps,
                  nav.x_m, nav.y_m, nav.heading_rad, nav.sog_mps, xtrack, xtrack,
@@ -81,10 +80,11 @@ class OnboardFolder:
         if not self._scene_written:  # a killed run keeps a scene (without its plans)
             self._write_scene([], [])
             self._scene_written = True
-        now = time.monotonic()
-        if now - self._flushed >= FLUSH_S:
+
+    def flush(self) -> None:
+        """Write out the rows buffered (the run log's sync thread calls it)."""
+        if not self._fh.closed:
             self._fh.flush()
-            self._flushed = now
 
     def transition(self, t_s: float, source: str, dest: str, trigger: str) -> None:
         """A state change: kept, and the summary written again."""

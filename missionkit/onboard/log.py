@@ -85,21 +85,20 @@ class RunLog:
         """The mission's frame (for the MCAP fixes) and what runs (mission, vessel); the
         JSONL log's ``start`` record has them with the wall clock of run time 0."""
         self.run_folder.mission = str(description.get("mission", ""))
-        line = json.dumps({"t_s": 0.0, "kind": "start", "wall_clock_s": round(time.time(), 3),
-                           **description}, default=str)
-        with self._lock:
-            self._fh.write(line + "\n")
-            self._dirty = True
+        self._append({"t_s": 0.0, "kind": "start", "wall_clock_s": round(time.time(), 3),
+                      **description})
         if self.mcap is not None:
             self.mcap.start(frame, description)
 
-    def write(self, t_s: float, kind: str, **data: Any) -> None:
-        line = json.dumps({"t_s": round(t_s, 4), "kind": kind, **data}, default=str)
+    def _append(self, record: dict[str, Any]) -> None:
+        line = json.dumps(record, default=str)
         with self._lock:
-            if self._fh.closed:
-                return
-            self._fh.write(line + "\n")
-            self._dirty = True
+            if not self._fh.closed:
+                self._fh.write(line + "\n")
+                self._dirty = True
+
+    def write(self, t_s: float, kind: str, **data: Any) -> None:
+        self._append({"t_s": round(t_s, 4), "kind": kind, **data})
         if self.mcap is not None:
             self.mcap.record(t_s, kind, data)
         if kind == "transition":
@@ -132,6 +131,7 @@ class RunLog:
                     self._fh.flush()
                     os.fsync(self._fh.fileno())
                     self._dirty = False
+                self.run_folder.flush()
             if self.mcap is not None:
                 self.mcap.sync()
             self.syncs += 1

@@ -109,12 +109,11 @@ def vehicle_status(rt: Any, nav: NavState, result: StepResult,
         links_down=rt.health.down,
         home_lat_deg=home[0] if home is not None else None,
         home_lon_deg=home[1] if home is not None else None,
-        inside_fence=_inside_fence(engine.mission, nav),
+        inside_fence=_inside_fence(rt.control.safety.fence, nav),
     )
 
 
-def _inside_fence(mission: Any, nav: NavState) -> bool | None:
-    fence = mission.limits.geofence
-    if not fence:
-        return None
-    return point_in_polygon((nav.x_m, nav.y_m), [p.as_tuple() for p in fence])
+def _inside_fence(fence: tuple[tuple[float, float], ...] | None, nav: NavState
+                  ) -> bool | None:
+    """Inside the safety layer's geofence (the running mission's), None without one."""
+    return None if not fence else point_in_polygon((nav.x_m, nav.y_m), fence)

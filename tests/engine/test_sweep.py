@@ -88,6 +88,17 @@ def _done_plan(w: WorldModel) -> object:
     return plan
 
 
+def _finished_legs(w: WorldModel) -> tuple[object, SweepRejoin]:
+    """The box sweep started with its area, then its last leg reached."""
+    plan = _done_plan(w)
+    rejoin = SweepRejoin()
+    rejoin.start(w, plan, tolerance_m=3.0, speed_mps=1.5, victory_radius_m=2.0,
+                 sweep=_box_sweep())
+    for _ in range(3):
+        plan.progress.skip_waypoint(3)
+    return plan, rejoin
+
+
 def test_uncovered_cells_are_the_scorers_measure() -> None:
     left = uncovered_cells(DRIVEN, BOX, 12.0, 1.0)
     assert len(left) and (left[:, 0] < 15.0).all() and (left[:, 1] > 11.0).all()
@@ -123,12 +134,7 @@ def test_a_sweep_goes_back_for_the_part_of_its_area_not_seen_before_it_is_done()
 
 def test_a_gap_the_boat_cannot_get_to_is_given_up_and_the_finish_ends() -> None:
     w = _world(DRIVEN, (15.0, 15.0))
-    plan = _done_plan(w)
-    rejoin = SweepRejoin()
-    rejoin.start(w, plan, tolerance_m=3.0, speed_mps=1.5, victory_radius_m=2.0,
-                 sweep=_box_sweep())
-    for _ in range(3):
-        plan.progress.skip_waypoint(3)
+    plan, rejoin = _finished_legs(w)
     assert rejoin.request(w) is not None
     # held where it is (a current, a zone in the way) past every deadline
     t = 100.0
@@ -145,12 +151,7 @@ def test_a_gap_behind_a_keep_clear_zone_is_seen_from_outside_it() -> None:
     w = _world(DRIVEN, (15.0, 15.0))
     w.zones = (("black", 3.0),)
     w.update_tracks([TrackedObject(1, "black", 4.0, 16.0)])  # in the unseen corner
-    plan = _done_plan(w)
-    rejoin = SweepRejoin()
-    rejoin.start(w, plan, tolerance_m=3.0, speed_mps=1.5, victory_radius_m=2.0,
-                 sweep=_box_sweep())
-    for _ in range(3):
-        plan.progress.skip_waypoint(3)
+    _plan, rejoin = _finished_legs(w)
     way = rejoin.request(w)
     assert way is not None
     goal = way.waypoints[-1]

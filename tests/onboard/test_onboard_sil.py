@@ -9,6 +9,7 @@ tests can cut or fill with garbage. Missions are short (two legs of 12-15 m).
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
 import os
@@ -498,12 +499,11 @@ def test_an_exception_in_the_control_step_zeroes_the_thrusters(rig: dict[str, An
     assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 1.0)
 
 
-def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Path) -> None:
-    """Power loss is the usual way a boat's run ends badly: `missionkit run`, armed and
-    under way on the SIL, is SIGKILLed; its JSONL log holds records up to less than a
-    second before the kill, and its MCAP (no footer) reads back to its last chunk."""
-    from missionkit.logs.read import read_run
-
+@contextlib.contextmanager
+def cli_run(tmp_path: Path) -> Iterator[tuple[subprocess.Popen[str], GroundStation]]:
+    """`missionkit run` of MISSION as a user starts it (the shipped vessel file, this
+    computer's addresses on the command line) against a real mosquitto and the
+    low-level emulator, with a pymavlink ground station; everything stopped after."""
     broker = _links.Broker(tmp_path)
     broker.start()
     sim = Simulator(load_vessel(ROOT / "vessels/iivc_catamaran.yaml"),
@@ -526,6 +526,23 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
         line = proc.stdout.readline() if proc.stdout else ""
         assert "running" in line, line
         gcs = GroundStation(gcs_port)
+        yield proc, gcs
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+        if gcs is not None:
+            gcs.close()
+        emu.stop()
+        broker.stop()
+
+
+def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Path) -> None:
+    """Power loss is the usual way a boat's run ends badly: `missionkit run`, armed and
+    under way on the SIL, is SIGKILLed; its JSONL log holds records up to less than a
+    second before the kill, and its MCAP (no footer) reads back to its last chunk."""
+    from missionkit.logs.read import read_run
+
+    with cli_run(tmp_path) as (proc, gcs):
         arm_and_start(gcs)
         # under way for a few seconds (the boat moves: GLOBAL_POSITION_INT speed > 0.3 m/s)
         gcs.wait("GLOBAL_POSITION_INT", lambda m: math.hypot(m.vx, m.vy) > 30, timeout_s=10.0)
@@ -536,13 +553,6 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
         killed_at = time.time()
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=10)
-    finally:
-        if proc is not None and proc.poll() is None:
-            proc.kill()
-        if gcs is not None:
-            gcs.close()
-        emu.stop()
-        broker.stop()
     (folder,) = (tmp_path / "runs").iterdir()
     lines = (folder / "log.jsonl").read_text().splitlines()
     import json
@@ -697,38 +707,12 @@ def test_an_onboard_run_is_a_run_folder_score_and_report_read(tmp_path: Path) ->
     `missionkit score` and `missionkit report` work on it as on a simulated run."""
     import json
 
-    broker = _links.Broker(tmp_path)
-    broker.start()
-    sim = Simulator(load_vessel(ROOT / "vessels/iivc_catamaran.yaml"),
-                    load_world(ROOT / "worlds/calm.yaml"), seed=2)
-    emu = LowLevelEmulator(sim, make_config(broker_port=broker.port, nmea_port=0))
-    emu.start()
-    proc: subprocess.Popen[str] | None = None
-    gcs: GroundStation | None = None
-    try:
-        assert emu.wait_connected(5.0)
-        gcs_port = free_port(socket.SOCK_DGRAM)
-        mission = tmp_path / "m.yaml"
-        mission.write_text(MISSION)
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "missionkit", "run", str(mission),
-             "--vessel", str(ROOT / "vessels/iivc_catamaran.yaml"),
-             "--ins", f"127.0.0.1:{emu.nmea_port}", "--broker", f"127.0.0.1:{broker.port}",
-             "--gcs", f"udpin:127.0.0.1:{gcs_port}", "--log-dir", str(tmp_path / "runs")],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        assert proc.stdout is not None and "running" in proc.stdout.readline()
-        gcs = GroundStation(gcs_port)
+    with cli_run(tmp_path) as (proc, gcs):
         arm_and_start(gcs)
         gcs.wait("STATUSTEXT", lambda m: "mission complete" in m.text, timeout_s=60.0)
         proc.send_signal(signal.SIGTERM)
         proc.communicate(timeout=15)
-    finally:
-        if proc is not None and proc.poll() is None:
-            proc.kill()
-        if gcs is not None:
-            gcs.close()
-        emu.stop()
-        broker.stop()
+    mission = tmp_path / "m.yaml"
     (folder,) = (tmp_path / "runs").iterdir()
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["completed"] and summary["final_state"] == "done"
