@@ -70,6 +70,7 @@ MISSIONS: tuple[Entry, ...] = (
     Entry("zigzag_sweep", "zoo_search_red", "task3"),
     # written after the others, on nobody's tuning: survey, keep-clear, hold, home
     Entry("survey_hold", "zoo_survey_buoys", "generic"),
+    Entry("pentagon_survey", "zoo_pentagon_buoys", "generic"),
 )
 
 
