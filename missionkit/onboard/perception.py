@@ -1,20 +1,26 @@
 """The perception activities of the onboard runtime: vision, lidar, radar -> tracks.
 
 The paper's Thread 2 (vision over RTSP) and Thread 3 (lidar over UDP) each run
-here as a thread that takes the newest frame or scan from its link, runs the
-pipeline (OpenCV, Open3D) and leaves the detections in a one-slot mailbox. The
-control step calls :meth:`PerceptionService.tracks` with the navigation state:
-the newest detections of each source go through the boat's
+here in a process of their own (:mod:`missionkit.onboard.perception_proc`): the child
+reads its stream itself, runs the pipeline (OpenCV, Open3D) on the newest frame or
+scan and hands over the detections only, which land in a one-slot mailbox here; the
+radar, cheap, stays a thread of this process. The control step calls
+:meth:`PerceptionService.tracks` with the navigation state: the newest detections of
+each source go through the boat's
 :class:`~missionkit.perception.chain.PerceptionChain` (fused: colour from the
 camera, position from the lidar, the radar as a third, weaker source; placed in
 the local frame; tracked with the ``tracker:`` settings of the vessel's perception
 file, the same chain and settings as the simulator's ``sensors`` mode), whose
 tracks the engine's triggers read. A pipeline that raises is logged and counted;
-the activity goes on.
+the activity goes on. A pipeline process that dies is logged and counted
+(``deaths``), its stream's age grows (link health: unhealthy after 1.5 s) and a new
+process starts after a back-off; :meth:`~PerceptionService.stop` ends every child
+within a bounded time.
 """
 
 from __future__ import annotations
 
+import functools
 import logging
 import threading
 import time
@@ -30,6 +36,8 @@ if TYPE_CHECKING:
     from missionkit.perception.chain import PerceptionChain
     from missionkit.perception.fusion import FusionConfig
     from missionkit.perception.tracking import Tracker
+
+    from .perception_proc import PipelineProcess
 
 _LOG = logging.getLogger("missionkit.run.perception")
 
@@ -52,14 +60,17 @@ class _Slot:
 
 
 class PerceptionService:
-    """Runs the pipelines on their own threads and tracks what they see.
+    """Runs the pipelines in their own processes (radar: a thread) and tracks what
+    they see.
 
     Args:
         vessel_path: The vessel file (or its perception file): its perception settings
             (``missionkit.perception.config.load_perception``) give the camera, lidar
             and tracker settings; relative paths in them start from its folder.
-        camera: An RTSP camera link, or None.
-        lidar: A lidar UDP reader, or None.
+        camera: An RTSP camera link, or None. Its settings open the same stream in the
+            camera's process; it is not started in this one.
+        lidar: A lidar UDP reader, or None (likewise; with port 0 its ``port`` is the
+            one the process bound, after ``start``).
         radar: A radar TCP client, or None.
         nav: Callable giving the newest navigation state (roll and pitch for the pipelines).
         clock: Run clock in seconds.
@@ -71,6 +82,8 @@ class PerceptionService:
         chain: Fusion, placement and tracker, built from ``config``.
         errors: Frames whose pipeline raised, by source.
         frames: Frames processed, by source.
+        deaths: Pipeline processes that ended without being told to, by source.
+        processes: The camera's and lidar's pipeline processes, by source.
 
     Raises:
         PerceptionConfigError: The vessel's perception settings are bad (with positions).
@@ -97,8 +110,8 @@ class PerceptionService:
         self._slots = {name: _Slot([], 0.0) for name in ("camera", "lidar", "radar")}
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
-        self.errors = {"camera": 0, "lidar": 0, "radar": 0}
-        self.frames = {"camera": 0, "lidar": 0, "radar": 0}
+        self._radar_counts = {"frames": 0, "errors": 0}
+        self.processes: dict[str, PipelineProcess] = {}
 
     @property
     def tracker(self) -> Tracker:
@@ -110,48 +123,96 @@ class PerceptionService:
         """The chain's fusion settings."""
         return self.chain.fusion
 
+    @property
+    def errors(self) -> dict[str, int]:
+        """Frames whose pipeline raised, by source."""
+        return self._counts("errors")
+
+    @property
+    def frames(self) -> dict[str, int]:
+        """Frames processed, by source."""
+        return self._counts("frames")
+
+    @property
+    def deaths(self) -> dict[str, int]:
+        """Pipeline processes that ended without being told to, by source."""
+        return self._counts("deaths")
+
+    def _counts(self, what: str) -> dict[str, int]:
+        counts = {name: getattr(self.processes[name], what) if name in self.processes else 0
+                  for name in ("camera", "lidar")}
+        counts["radar"] = self._radar_counts.get(what, 0)
+        return counts
+
     def start(self) -> None:
-        """Start the links and one thread per link given."""
-        for name, stream, work in (
-            ("camera", self.camera, self._camera_loop),
-            ("lidar", self.lidar, self._lidar_loop),
-            ("radar", self.radar, self._radar_loop),
-        ):
+        """Start a process per camera or lidar link given (each opens its stream) and
+        the radar link with its thread.
+
+        Raises:
+            Exception: What opening a stream raised (as the link raises it).
+        """
+        from .perception_proc import PipelineProcess
+
+        for name, stream in (("camera", self.camera), ("lidar", self.lidar)):
             if stream is None:
                 continue
-            stream.start()
-            thread = threading.Thread(target=work, name=f"perception-{name}", daemon=True)
+            proc = PipelineProcess(name, stream, self.config, self.base_dir, self.nav,
+                                   self.clock, functools.partial(self._hand_over, name))
+            self.processes[name] = proc
+            try:
+                proc.start()
+            except BaseException:
+                self.stop()
+                raise
+        if self.radar is not None:
+            self.radar.start()
+            thread = threading.Thread(target=self._radar_loop, name="perception-radar",
+                                      daemon=True)
             thread.start()
             self._threads.append(thread)
 
     def stream_ages(self, now: float) -> dict[str, float | None]:
-        """Seconds since each stream's newest frame (None: no frame yet), by name."""
+        """Seconds since each stream's newest frame (None: no frame yet), by name; for
+        the camera and lidar, the newest frame their process handed detections of."""
         ages: dict[str, float | None] = {}
         for name, stream in (("camera", self.camera), ("lidar", self.lidar),
                              ("radar", self.radar)):
-            if stream is not None:
+            if stream is None:
+                continue
+            if name in self.processes:
+                t_s = self.processes[name].last_frame_t_s
+            else:
                 item = stream.latest()
-                ages[name] = None if item is None else max(0.0, now - float(item[0]))
+                t_s = None if item is None else float(item[0])
+            ages[name] = None if t_s is None else max(0.0, now - t_s)
         return ages
 
-    def stop(self) -> None:
-        """Stop the threads (waiting up to 2 s for each) and the links."""
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """Stop the pipeline processes (all at once; each terminated, then killed, when
+        it has not ended within ``timeout_s``), the radar thread and its link."""
         self._stop.set()
+        stoppers = [threading.Thread(target=proc.stop, args=(timeout_s,), daemon=True)
+                    for proc in self.processes.values()]
+        for stopper in stoppers:
+            stopper.start()
         for thread in self._threads:
-            thread.join(2.0)
-        for stream in (self.camera, self.lidar, self.radar):
-            if stream is not None:
-                stream.stop()
+            thread.join(timeout_s)
+        if self.radar is not None:
+            self.radar.stop()
+        for stopper in stoppers:
+            stopper.join(timeout_s + 2.0)
 
     # -- the activities ------------------------------------------------------------------
 
-    def _attitude(self) -> tuple[float, float]:
-        nav = self.nav()
-        return (nav.roll_rad, nav.pitch_rad) if nav is not None else (0.0, 0.0)
+    def _hand_over(self, name: str, detections: list[Detection], t_s: float) -> None:
+        with self._lock:
+            self._slots[name] = _Slot(detections, t_s, True)
 
-    def _loop(
-        self, name: str, stream: Stream, process: Callable[[Any, float], list[Detection]]
-    ) -> None:
+    def _radar_loop(self) -> None:
+        from missionkit.perception.radar import radar_detections
+
+        stream = self.radar
+        assert stream is not None
         last_seq = -1
         while not self._stop.is_set():
             item = stream.latest()
@@ -160,66 +221,13 @@ class PerceptionService:
                 continue
             t_s, payload, last_seq = item
             try:
-                detections = process(payload, t_s)
+                detections = radar_detections(payload, nav=self.nav())
             except Exception:
-                self.errors[name] += 1
-                _LOG.exception("%s pipeline failed on one frame", name)
+                self._radar_counts["errors"] += 1
+                _LOG.exception("radar pipeline failed on one frame")
                 continue
-            self.frames[name] += 1
-            with self._lock:
-                self._slots[name] = _Slot(detections, t_s, True)
-
-    def _camera_loop(self) -> None:
-        from missionkit.perception.vision import BallDetector
-
-        cfg = self.config
-        base = self.base_dir
-        detector: BallDetector | None = None
-
-        def process(frame: Any, t_s: float) -> list[Detection]:
-            nonlocal detector
-            if detector is None:  # the image size comes with the first frame
-                h, w = frame.shape[:2]
-                detector = BallDetector(
-                    cfg.camera.camera_model(base, (w, h)),
-                    cfg.vision_config(),
-                    cfg.camera.mounting(),
-                )
-            roll, pitch = self._attitude()
-            return detector.detect(frame, t_s, roll, pitch)
-
-        assert self.camera is not None
-        self._loop("camera", self.camera, process)
-
-    def _lidar_loop(self) -> None:
-        from missionkit.perception.lidar import LidarPipeline
-
-        pipeline = LidarPipeline(self.config.lidar)
-
-        def process(scan: Any, t_s: float) -> list[Detection]:
-            roll, pitch = self._attitude()
-            nav = self.nav()
-            return pipeline.process(
-                scan.points_xyz,
-                t_s,
-                roll,
-                pitch,
-                nav.yaw_rate_rps if nav is not None else 0.0,
-                nav.u_mps if nav is not None else 0.0,
-                nav.v_mps if nav is not None else 0.0,
-            )
-
-        assert self.lidar is not None
-        self._loop("lidar", self.lidar, process)
-
-    def _radar_loop(self) -> None:
-        from missionkit.perception.radar import radar_detections
-
-        def process(frame: Any, _t_s: float) -> list[Detection]:
-            return radar_detections(frame, nav=self.nav())
-
-        assert self.radar is not None
-        self._loop("radar", self.radar, process)
+            self._radar_counts["frames"] += 1
+            self._hand_over("radar", detections, t_s)
 
     # -- for the control step ------------------------------------------------------------
 
