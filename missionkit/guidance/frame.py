@@ -11,6 +11,10 @@ from dataclasses import dataclass
 
 from missionkit.guidance.errors import FrameError, require_finite
 
+#: WGS-84 semi-major axis (m) and first eccentricity squared.
+_A = 6378137.0
+_E2 = 6.69437999014e-3
+
 
 def _check_latlon(lat_deg: float, lon_deg: float, where: str) -> tuple[float, float]:
     lat = require_finite(lat_deg, f"{where} latitude", FrameError)
@@ -28,7 +32,8 @@ class LocalFrame:
 
     Points are taken on the origin's altitude; down is not reported. The conversion
     back to geodetic puts the point back on that altitude surface (not on the tangent
-    plane), so a round trip is exact to well below a millimetre over a few kilometres.
+    plane): it inverts :meth:`to_local`, so a round trip is exact to 1e-7 m over tens
+    of kilometres.
 
     Attributes:
         lat0_deg: Origin latitude, degrees.
@@ -80,10 +85,46 @@ class LocalFrame:
         Raises:
             FrameError: The offsets are not finite.
         """
-        import pymap3d
-
         north = require_finite(x_m, "to_geodetic x_m", FrameError)
         east = require_finite(y_m, "to_geodetic y_m", FrameError)
+        solved = self._invert_to_local(north, east)
+        lat, lon_f = solved if solved is not None else self._two_pass(north, east)
+        if lon_f >= 180.0:
+            lon_f -= 360.0
+        elif lon_f < -180.0:
+            lon_f += 360.0
+        if not (math.isfinite(lon_f) and math.isfinite(lat)):
+            raise FrameError(f"to_geodetic: ({x_m!r}, {y_m!r}) has no geodetic solution")
+        return lat, lon_f
+
+    def _invert_to_local(self, north: float, east: float) -> tuple[float, float] | None:
+        """The point of the origin's altitude surface whose :meth:`to_local` is
+        ``(north, east)``, by Newton steps on pymap3d's forward conversion (each ~15 us;
+        its inverse, ``ned2geodetic``, costs ~180 us a call and the control step converts
+        positions several times a tick). Steps use the origin's radii of curvature, so
+        each shrinks the error by about distance / earth radius: three or four steps
+        reach 1e-7 m over tens of kilometres. None when it does not converge (far away,
+        near a pole): the caller then solves it with ``ned2geodetic``."""
+        phi0 = math.radians(self.lat0_deg)
+        w = math.sqrt(1.0 - _E2 * math.sin(phi0) ** 2)
+        per_rad_lat = _A * (1.0 - _E2) / w**3 + self.alt0_m  # metres per radian north
+        per_rad_lon = (_A / w + self.alt0_m) * math.cos(phi0)  # and east
+        lat = self.lat0_deg + math.degrees(north / per_rad_lat)
+        lon = self.lon0_deg + math.degrees(east / per_rad_lon)
+        for _ in range(8):
+            if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 360.0):
+                return None
+            n, e = self.to_local(lat, lon)
+            dn, de = north - n, east - e
+            lat += math.degrees(dn / per_rad_lat)
+            lon += math.degrees(de / per_rad_lon)
+            if abs(dn) < 1e-7 and abs(de) < 1e-7:
+                return lat, lon
+        return None
+
+    def _two_pass(self, north: float, east: float) -> tuple[float, float]:
+        import pymap3d
+
         # First pass on the tangent plane; its altitude excess is the drop of the
         # surface below the plane, which the second pass puts back as "down".
         _lat, _lon, alt = pymap3d.ned2geodetic(
@@ -93,11 +134,4 @@ class LocalFrame:
         lat, lon, _alt = pymap3d.ned2geodetic(
             north, east, down, self.lat0_deg, self.lon0_deg, self.alt0_m
         )
-        lon_f = float(lon)
-        if lon_f >= 180.0:
-            lon_f -= 360.0
-        elif lon_f < -180.0:
-            lon_f += 360.0
-        if not (math.isfinite(lon_f) and math.isfinite(float(lat))):
-            raise FrameError(f"to_geodetic: ({x_m!r}, {y_m!r}) has no geodetic solution")
-        return float(lat), lon_f
+        return float(lat), float(lon)
