@@ -333,7 +333,7 @@ class OnboardRuntime:
         """One control step on the wall clock (also callable directly by tests)."""
         now = self.clock()
         with self._lock:
-            nav, rx = self._nav, self._nav_rx_s
+            nav, rx, fix = self._nav, self._nav_rx_s, self._fix
         while self._commands:
             self._handle(self._commands.popleft())
         if nav is None or now - rx > self.config.failsafe.nav_timeout_s:
@@ -357,7 +357,7 @@ class OnboardRuntime:
         self._battery_check()
         self._mission_end(nav)
         command = result.command if self.armed else self.control.zero
-        self._send(command)
+        self._send(command, fix)
         if self.log is not None:
             self.log.record_step(t, nav, result, command, self.mode)
         self._report(nav, result)
@@ -415,7 +415,7 @@ class OnboardRuntime:
             self._say(f"low battery {volts:.1f} V: {self.config.failsafe.low_battery}", "critical")
             self._failsafe_action(self.config.failsafe.low_battery, "low battery")
 
-    def _send(self, command: CtrlCommand | DiffCommand) -> None:
+    def _send(self, command: CtrlCommand | DiffCommand, fix: Any = None) -> None:
         if self._operator or self._gcs_manual or not self.mqtt.connected:
             return
         command, began = self._ramp.apply(command, self.control.zero, self._nav_rx_s,
@@ -431,6 +431,10 @@ class OnboardRuntime:
                 type=type(command).__name__,
                 values=[round(v, 4) for v in _values(command)],
                 result=getattr(result, "name", str(result)),
+                seq=self.commands_sent,  # and the fix it came from: latency per command
+                **({} if fix is None else {"fix_rx_s": round(fix.t_s - self.t0, 6),
+                                           "fix_tow_s": fix.gps_tow_s,
+                                           "fix_utc_s": fix.utc_time_s}),
             )
 
     def _set_failsafe(self, text: str) -> None:
