@@ -4,9 +4,17 @@
 :class:`OnboardMcapSink` too, plus the INS solutions and the raw link traffic the
 links tap (:data:`ONBOARD_CHANNELS`): the fix as ``foxglove.LocationFix`` and the pose
 as ``foxglove.FrameTransforms`` (``map`` -> ``local`` -> ``base_link``, as in the
-simulated log), the exact solution on ``/nav``, the raw INS bytes, MQTT payloads and
-MAVLink messages in and out (JSON, bytes in base64), commands with the link's answer,
-tracks, state changes and texts on ``/log``, and the other records on ``/events``.
+simulated log), the exact solution on ``/ins``, the raw INS bytes, MQTT payloads and
+MAVLink messages in and out (JSON, bytes in base64), commands with the link's answer
+(``/sent``), state changes and texts on ``/log``, and the other records on ``/events``.
+
+Each control step goes in as a simulated run's tick does, through the same encoders
+(:mod:`missionkit.logs.encode`): ``/nav`` (the solution the step used), ``/tracks``,
+``/command`` (the guidance request and the autopilot's output), ``/state`` (when it
+changed), plus ``/control`` (what the runtime did to the step before it:
+:mod:`missionkit.logs.inputs`) and ``/mode`` (the onboard mode, when it changed); the
+mission and vessel files are attached. So :func:`~missionkit.logs.read.read_run`'s
+``ticks()`` and ``missionkit replay`` read an onboard log as a simulated one.
 
 Log time is the wall clock when the log opened plus the run clock, in nanoseconds, so
 Foxglove shows the real date. Writing never raises into the runtime's threads: a
@@ -29,24 +37,45 @@ from typing import Any
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.state import NavState
 from missionkit.links.liveview import MAP_TO_LOCAL_QUATERNION, pose_quaternion
-from missionkit.logs.encode import encode_nav
-from missionkit.logs.schemas import NAV_PROTO, McapLogError
+from missionkit.logs.encode import (
+    encode_command,
+    encode_nav,
+    encode_request,
+    encode_state,
+    encode_tracks,
+)
+from missionkit.logs.schemas import (
+    ATTACHMENT_MISSION,
+    ATTACHMENT_VESSEL,
+    FORMAT_VERSION,
+    NAV_PROTO,
+    PROTO_MESSAGES,
+    McapLogError,
+)
 
-__all__ = ["ONBOARD_CHANNELS", "ONBOARD_JSON_SCHEMAS", "OnboardMcapSink"]
+__all__ = ["ONBOARD_CHANNELS", "ONBOARD_JSON_SCHEMAS", "ONBOARD_SOURCE", "OnboardMcapSink"]
 
 _LOG = logging.getLogger("missionkit.run")
+
+#: ``/run``'s ``source`` in an onboard log (a replay steps on its recorded times).
+ONBOARD_SOURCE = "onboard"
 
 #: Topic -> schema name of every channel of the onboard log.
 ONBOARD_CHANNELS: dict[str, str] = {
     "/gnss": "foxglove.LocationFix",
     "/tf": "foxglove.FrameTransforms",
     "/log": "foxglove.Log",
+    "/ins": "missionkit.NavState",
     "/nav": "missionkit.NavState",
+    "/tracks": "missionkit.Tracks",
+    "/command": "missionkit.Command",
+    "/state": "missionkit.State",
+    "/control": "missionkit.OnboardControl",
+    "/mode": "missionkit.OnboardMode",
+    "/sent": "missionkit.SentCommand",
     "/raw/ins": "missionkit.RawTraffic",
     "/raw/mqtt": "missionkit.RawTraffic",
     "/raw/mavlink": "missionkit.RawTraffic",
-    "/command": "missionkit.SentCommand",
-    "/tracks": "missionkit.OnboardTracks",
     "/events": "missionkit.Event",
     "/run": "missionkit.OnboardRun",
 }
@@ -74,10 +103,24 @@ ONBOARD_JSON_SCHEMAS: dict[str, dict[str, Any]] = {
                        "result": {"type": "string"}},
         "required": ["t_s", "type", "values"],
     },
-    "missionkit.OnboardTracks": {
-        "title": "missionkit.OnboardTracks", "type": "object",
-        "properties": {"t_s": {"type": "number"}, "tracks": {"type": "array"}},
-        "required": ["t_s", "tracks"],
+    "missionkit.OnboardControl": {
+        "title": "missionkit.OnboardControl", "type": "object",
+        "properties": {"t_s": {"type": "number"}, "tick": {"type": "integer"},
+                       "inputs": {"type": "array", "items": {
+                           **_OBJ, "properties": {"kind": {"enum": [
+                               "event", "override", "clear_override", "retune", "dt", "swap",
+                               "failed"]}},
+                           "required": ["kind"]},
+                           "description": "what the runtime did to the step before it"}},
+        "required": ["t_s", "tick", "inputs"],
+    },
+    "missionkit.OnboardMode": {
+        "title": "missionkit.OnboardMode", "type": "object",
+        "properties": {"t_s": {"type": "number"}, "tick": {"type": "integer"},
+                       "mode": {"enum": ["MANUAL", "HOLD", "AUTO", "RTL"]},
+                       "override": {"type": "string",
+                                    "description": "why an override is in force"}},
+        "required": ["t_s", "tick", "mode"],
     },
     "missionkit.Event": {
         "title": "missionkit.Event", "type": "object",
@@ -124,6 +167,10 @@ class OnboardMcapSink:
         self._lock = threading.Lock()
         self._frame: LocalFrame | None = None
         self._nav_seq = 0
+        self._last_state: str | None = None
+        self._last_mode: tuple[str, str] | None = None
+        self._last_request: object = object()
+        self._last_request_json = "null"
         self._context = foxglove.Context()
         try:
             self._writer: Any = foxglove.open_mcap(self.path, allow_overwrite=True,
@@ -137,9 +184,10 @@ class OnboardMcapSink:
         for topic, name in ONBOARD_CHANNELS.items():
             if name in typed:
                 self._ch[topic] = typed[name](topic, context=self._context)
-            elif name == NAV_PROTO.name:
+            elif name == NAV_PROTO.name or name in PROTO_MESSAGES:
+                layout = NAV_PROTO if name == NAV_PROTO.name else PROTO_MESSAGES[name]
                 schema = foxglove.Schema(name=name, encoding="protobuf",
-                                         data=NAV_PROTO.descriptor_set())
+                                         data=layout.descriptor_set())
                 self._ch[topic] = foxglove.Channel(topic, schema=schema,
                                                    message_encoding="protobuf",
                                                    context=self._context).base
@@ -173,12 +221,28 @@ class OnboardMcapSink:
     # -- what RunLog hands over ------------------------------------------------------
 
     def start(self, frame: LocalFrame | None, description: Mapping[str, Any]) -> None:
-        """Set the mission's frame (for the fixes) and write the ``/run`` description."""
+        """Set the mission's frame (for the fixes), write the ``/run`` description (and
+        the ``missionkit.run`` metadata), and attach the files of its ``files``
+        (``mission``, ``vessel``: a replay builds the control step from them)."""
         self._frame = frame
         origin = None if frame is None else {"lat": frame.lat0_deg, "lon": frame.lon0_deg,
                                              "alt": frame.alt0_m}
-        self._guard("run", lambda: self._json("/run", 0.0, {
-            "format": 1, "epoch_s": self.epoch_s, "origin": origin, **description}))
+        run = {"format": FORMAT_VERSION, "source": ONBOARD_SOURCE, "epoch_s": self.epoch_s,
+               "origin": origin, **description}
+
+        def write() -> None:
+            self._json("/run", 0.0, run)
+            self._writer.write_metadata("missionkit.run", {
+                k: v if isinstance(v, str) else json.dumps(v, default=str)
+                for k, v in run.items()})
+            files = run.get("files") or {}
+            for key, name in (("mission", ATTACHMENT_MISSION), ("vessel", ATTACHMENT_VESSEL)):
+                if files.get(key):
+                    self._writer.attach(log_time=self._ns(0.0), create_time=self._ns(0.0),
+                                        name=name, media_type="application/yaml",
+                                        data=Path(files[key]).read_bytes())
+
+        self._guard("run", write)
 
     def record(self, t_s: float, kind: str, data: Mapping[str, Any]) -> None:
         """One JSONL record: routed to its channel (``/events`` for the rest)."""
@@ -191,9 +255,9 @@ class OnboardMcapSink:
                                          "bytes_b64": base64.b64encode(raw).decode(),
                                          "text": raw.decode("latin-1")})
         elif kind == "command":
-            self._json("/command", t_s, data)
+            self._json("/sent", t_s, data)
         elif kind == "tracks":
-            self._json("/tracks", t_s, data)
+            return  # each step's tracks are on /tracks, exact (step)
         else:
             if kind in ("text", "transition"):
                 self._log_line(t_s, kind, data)
@@ -210,15 +274,49 @@ class OnboardMcapSink:
         self._ch["/log"].log(fm.Log(timestamp=self._stamp(ns), level=getattr(fm.LogLevel, level),
                                     message=text, name="missionkit.run"), log_time=ns)
 
+    def step(self, tick: int, t_s: float, nav: NavState, tracks: tuple[Any, ...], result: Any,
+             inputs: list[dict[str, Any]]) -> None:
+        """One control step (``result``: its
+        :class:`~missionkit.control.StepResult`): ``/nav``, ``/tracks``, ``/control``
+        (if ``inputs``), ``/state`` (if it changed) and, last, ``/command``, so a tick
+        whose ``/command`` a kill left in the file has the rest too."""
+        self._guard("step", lambda: self._step(tick, t_s, nav, tracks, result, inputs))
+
+    def _step(self, tick: int, t_s: float, nav: NavState, tracks: tuple[Any, ...],
+              result: Any, inputs: list[dict[str, Any]]) -> None:
+        ns = self._ns(t_s)
+        ch = self._ch
+        ch["/nav"].log(encode_nav(tick, nav), ns, None)
+        ch["/tracks"].log(encode_tracks(tick, tracks), ns, None)
+        if inputs:
+            self._json("/control", t_s, {"tick": tick, "inputs": inputs})
+        if result.state != self._last_state:
+            self._last_state = result.state
+            ch["/state"].log(encode_state(tick, t_s, result.state), ns, None)
+        request = result.request
+        if request is not self._last_request:  # the engine hands the same request on
+            self._last_request, self._last_request_json = request, encode_request(request)
+        ch["/command"].log(encode_command(tick, t_s, result.sent_output(),
+                                          self._last_request_json), ns, None)
+
+    def mode(self, tick: int, t_s: float, mode: str, override: str) -> None:
+        """The onboard mode after step ``tick`` and why an override is in force:
+        ``/mode``, when either changed."""
+        if (mode, override) == self._last_mode:
+            return
+        self._last_mode = (mode, override)
+        self._guard("mode", lambda: self._json("/mode", t_s, {
+            "tick": tick, "mode": mode, "override": override}))
+
     def nav(self, t_s: float, nav: NavState) -> None:
-        """An INS solution: ``/nav`` (exact), ``/gnss`` and ``/tf``."""
+        """An INS solution: ``/ins`` (exact), ``/gnss`` and ``/tf``."""
         self._guard("nav", lambda: self._nav(t_s, nav))
 
     def _nav(self, t_s: float, nav: NavState) -> None:
         fm = self._fm
         ns = self._ns(t_s)
         stamp = self._stamp(ns)
-        self._ch["/nav"].log(encode_nav(self._nav_seq, nav), ns, None)
+        self._ch["/ins"].log(encode_nav(self._nav_seq, nav), ns, None)
         self._nav_seq += 1
         if self._frame is not None:
             lat, lon = self._frame.to_geodetic(nav.x_m, nav.y_m)

@@ -1,9 +1,11 @@
 """The onboard run log: every input and output of a run with its time.
 
 ``log.jsonl`` holds one JSON object a line; ``run.mcap`` beside it (when foxglove-sdk
-is installed) the same records plus the INS solutions and the raw link traffic
-(:mod:`missionkit.logs.onboard`); ``timeseries.csv``, ``summary.json`` and ``scene.json``
-make the folder a run folder as a simulated run's (:mod:`missionkit.onboard.folder`).
+is installed) the same records plus the INS solutions, the raw link traffic and each
+control step as ``missionkit replay`` reads it (:mod:`missionkit.logs.onboard`, fed by
+:mod:`missionkit.onboard.recorded`); ``timeseries.csv``, ``summary.json`` and
+``scene.json`` make the folder a run folder as a simulated run's
+(:mod:`missionkit.onboard.folder`).
 
 **Durability.** A boat's run usually ends badly by power loss or a kill, not by a clean
 stop, so the log is kept on disk as it goes: every :data:`SYNC_S` a background thread
@@ -70,25 +72,50 @@ class RunLog:
                 _LOG.warning("no MCAP log: %s", exc)
         #: timeseries.csv, summary.json, scene.json: the run folder the scorers read.
         self.run_folder = OnboardFolder(folder)
+        #: Control steps recorded (:meth:`control_tick`).
+        self.ticks = 0
+        self._control: dict[str, Any] = {}
         self._closed = threading.Event()
         self._syncer = threading.Thread(target=self._sync_loop, args=(sync_s,),
                                         name="runlog-sync", daemon=True)
         self._syncer.start()
 
+    def control_setup(self, setup: dict[str, Any]) -> None:
+        """How the control step was built besides the mission and vessel files (the
+        `onboard:` section's tuning and output): ``/run``'s ``control``, for replay."""
+        self._control = dict(setup)
+
+    def control_tick(self, t_s: float, nav: NavState, tracks: Any, result: Any,
+                     inputs: list[dict[str, Any]]) -> None:
+        """One control step as replay reads it (MCAP only): the solution and tracks it
+        used, what the runtime did to it before (:mod:`missionkit.logs.inputs`), its
+        state, request and output (:mod:`missionkit.onboard.recorded` calls this)."""
+        tick = self.ticks
+        self.ticks += 1
+        if self.mcap is not None:
+            self.mcap.step(tick, t_s, nav, () if tracks is None else tuple(tracks), result,
+                           inputs)
+
     def record_step(self, t_s: float, nav: NavState, result: Any, command: Any,
                     mode: str) -> None:
-        """One control step, for the run folder's time series."""
+        """One control step, for the run folder's time series; the mode (and the
+        override in force) goes to the MCAP's ``/mode`` when it changes."""
         with self._lock:
             self.run_folder.row(t_s, nav, result, command, mode)
+        if self.mcap is not None and self.ticks:
+            self.mcap.mode(self.ticks - 1, t_s, mode, str(getattr(result, "override", "")))
 
     def start(self, frame: LocalFrame | None, **description: Any) -> None:
         """The mission's frame (for the MCAP fixes) and what runs (mission, vessel); the
-        JSONL log's ``start`` record has them with the wall clock of run time 0."""
+        JSONL log's ``start`` record has them with the wall clock of run time 0. The
+        MCAP's ``/run`` also has the run folder's files (attached: the mission and the
+        vessel file) and :meth:`control_setup`'s."""
         self.run_folder.mission = str(description.get("mission", ""))
         self._append({"t_s": 0.0, "kind": "start", "wall_clock_s": round(time.time(), 3),
                       **description})
         if self.mcap is not None:
-            self.mcap.start(frame, description)
+            self.mcap.start(frame, {**description, "files": dict(self.run_folder.files),
+                                    "control": self._control})
 
     def _append(self, record: dict[str, Any]) -> None:
         line = json.dumps(record, default=str)

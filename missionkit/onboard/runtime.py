@@ -42,7 +42,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from missionkit.control import ControlStep, StepResult, Tuning
+from missionkit.control import StepResult
 from missionkit.engine.registry import Registry
 from missionkit.guidance.frame import LocalFrame
 from missionkit.guidance.mixing import CtrlCommand, DiffCommand
@@ -61,6 +61,7 @@ from .config import OnboardConfig
 from .health import LinkHealth, ResumeRamp, judge_links
 from .log import RunLog
 from .operator import handle_command
+from .recorded import recorded_control
 from .status import gcs_config, mode_of, publish_plan, vehicle_status
 
 __all__ = ["OnboardRuntime", "RunLog"]
@@ -99,9 +100,7 @@ class OnboardRuntime:
         self.clock = clock
         self.log = log
         self.frame = LocalFrame(mission.origin.lat, mission.origin.lon, mission.origin.alt)
-        tuning = Tuning.of_mission(mission, **config.tuning.model_dump())
-        self.control = ControlStep.for_mission(mission, registry, vessel, tuning=tuning,
-                                               output=config.output)
+        self.control = recorded_control(mission, registry, vessel, config, log)
         self.engine = self.control.engine
         self.armed = not config.require_arming
         self.t0 = clock()

@@ -44,14 +44,16 @@ def test_records_nav_and_traffic_reach_their_channels(tmp_path: Path) -> None:
     _drive(tmp_path / "run")
     assert (tmp_path / "run" / "log.jsonl").stat().st_size > 0  # the JSONL log as before
     log = read_run(tmp_path / "run" / "run.mcap", decode_protobuf=True)
-    assert {t: log.schemas[t] for t in log.schemas} == {
-        t: s for t, s in ONBOARD_CHANNELS.items()}
+    # a channel is in the file from its first message on: all but the control steps' here
+    steps = {"/nav", "/tracks", "/command", "/state", "/control", "/mode"}
+    assert log.schemas == {t: s for t, s in ONBOARD_CHANNELS.items() if t not in steps}
     counts = log.counts()
-    assert counts["/nav"] == counts["/gnss"] == counts["/tf"] == 5
-    assert counts["/command"] == 5 and counts["/raw/mqtt"] == 6 and counts["/raw/mavlink"] == 1
-    assert counts["/raw/ins"] == 1 and counts["/tracks"] == 1 and counts["/log"] == 2
+    assert counts["/ins"] == counts["/gnss"] == counts["/tf"] == 5
+    assert counts["/sent"] == 5 and counts["/raw/mqtt"] == 6 and counts["/raw/mavlink"] == 1
+    # (the control steps' channels: tests/logs/test_onboard_replay.py)
+    assert counts["/raw/ins"] == 1 and counts["/log"] == 2
     assert counts["/events"] == 3  # transition, text and param
-    nav = [m.data for m in log.messages["/nav"]]
+    nav = [m.data for m in log.messages["/ins"]]
     assert [n["x_m"] for n in nav] == [0.0, 1.0, 2.0, 3.0, 4.0]
     for m, n in zip(log.messages["/gnss"], nav, strict=True):
         x, y = FRAME.to_local(m.data.latitude, m.data.longitude)
@@ -72,9 +74,9 @@ def test_records_nav_and_traffic_reach_their_channels(tmp_path: Path) -> None:
     run = log.run_info()
     assert run["mission"] == "sil" and run["origin"]["lat"] == 22.0185
     # log time: the wall clock at the log's opening plus the run clock
-    first = log.messages["/nav"][0].log_time_ns
+    first = log.messages["/ins"][0].log_time_ns
     assert abs(first / 1e9 - (run["epoch_s"] + 0.1)) < 1e-3
-    assert log.messages["/nav"][-1].log_time_ns - first == round(0.4e9)
+    assert log.messages["/ins"][-1].log_time_ns - first == round(0.4e9)
 
 
 def test_without_mcap_only_the_jsonl_log(tmp_path: Path) -> None:
@@ -120,10 +122,10 @@ def test_onboard_json_messages_follow_their_schemas(tmp_path: Path) -> None:
     checked = 0
     for topic, schema in ONBOARD_CHANNELS.items():
         if schema in ONBOARD_JSON_SCHEMAS:
-            for m in log.messages[topic]:
+            for m in log.messages.get(topic, ()):
                 jsonschema.validate(m.data, ONBOARD_JSON_SCHEMAS[schema])
                 checked += 1
-    assert checked == 18  # raw 1 + 6 + 1, commands 5, tracks 1, events 3, run 1
+    assert checked == 17  # raw 1 + 6 + 1, commands sent 5, events 3, run 1
 
 
 def test_a_transition_is_on_disk_at_once_and_the_rest_within_the_sync_period(
@@ -152,7 +154,7 @@ def test_a_transition_is_on_disk_at_once_and_the_rest_within_the_sync_period(
         log.close()
     killed = read_run(tmp_path / "killed.mcap", truncated_ok=True)
     assert killed.truncated
-    assert [m.data["t_s"] for m in killed.messages["/command"]] == [0.1, 0.3]
+    assert [m.data["t_s"] for m in killed.messages["/sent"]] == [0.1, 0.3]
     assert killed.run_info()["mission"] == "sil"
     whole = read_run(folder / "run.mcap")
-    assert not whole.truncated and whole.counts()["/command"] == 2
+    assert not whole.truncated and whole.counts()["/sent"] == 2

@@ -273,7 +273,7 @@ def test_ground_station_tunes_starts_and_sees_the_mission_finish(rig: dict[str, 
     runtime.log.mcap.close()  # finish the file; the runtime's later records are dropped
     mcap = read_run(rig["tmp"] / "run" / "run.mcap")
     counts = mcap.counts()
-    assert counts["/gnss"] > 50 and counts["/nav"] == counts["/gnss"] and counts["/raw/ins"] > 0
+    assert counts["/gnss"] > 50 and counts["/ins"] == counts["/gnss"] and counts["/raw/ins"] > 0
     for link in ("/raw/mqtt", "/raw/mavlink"):
         assert {m.data["direction"] for m in mcap.messages[link]} == {"in", "out"}, link
 
