@@ -21,9 +21,10 @@ def register(subparsers: Any) -> None:
         "replay",
         help="re-run a recorded run's mission logic on its sensor stream; report differences",
         description="Feed the INS solutions and tracks recorded in RUN (a run folder or its "
-        "run.mcap) to a fresh engine and autopilot, tick by tick, and compare each tick's "
-        "state, guidance request and command with the recording. Exit 0: identical, "
-        "1: differs, 2: error.",
+        "run.mcap, simulated or onboard) to a fresh engine and autopilot, tick by tick, and "
+        "compare each tick's state, guidance request and command with the recording. "
+        "Onboard runs step on their recorded times, with the recorded operator and failsafe "
+        "inputs. Exit 0: identical, 1: differs, 2: error.",
     )
     p.add_argument("run", metavar="RUN", help="run folder (runs/<mission>-<seed>) or .mcap file")
     p.add_argument("--mission", metavar="FILE", default=None,
@@ -33,6 +34,9 @@ def register(subparsers: Any) -> None:
                    "repeatable")
     p.add_argument("--tolerance", metavar="X", type=float, default=0.0,
                    help="numeric difference of the command counted as equal (default 0: exact)")
+    p.add_argument("--all-ticks", action="store_true", dest="compare_all",
+                   help="onboard runs: compare also the ticks under operator or failsafe "
+                   "control (not AUTO), which are otherwise replayed but not compared")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.set_defaults(func=cmd_replay)
 
@@ -43,7 +47,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     try:
         result = replay_run(args.run, mission=args.mission, overrides=args.overrides,
-                            tolerance=args.tolerance)
+                            tolerance=args.tolerance, compare_all=args.compare_all)
     except ReplayError as exc:
         text = str(exc)
         if args.format == "json":

@@ -73,6 +73,11 @@ class RecordedTick:
         tracks: The tracks the engine got.
         state: Active state after the tick.
         command: The ``/command`` message (mode, command, request, ...).
+        mode: An onboard run's mode after the tick (``/mode``: AUTO, HOLD, RTL,
+            MANUAL); None in a simulated run.
+        override: Why an override was in force after the tick (``/mode``; empty: none).
+        inputs: What the onboard runtime did to the control step before the tick
+            (``/control``: :mod:`missionkit.logs.inputs`); empty in a simulated run.
     """
 
     index: int
@@ -81,6 +86,9 @@ class RecordedTick:
     tracks: tuple[TrackedObject, ...]
     state: str
     command: dict[str, Any]
+    mode: str | None = None
+    override: str = ""
+    inputs: tuple[dict[str, Any], ...] = ()
 
 
 @dataclass
@@ -117,11 +125,12 @@ class RunLogFile:
         return dict(msgs[0].data)
 
     def ticks(self) -> Iterator[RecordedTick]:
-        """The tick stream of a simulated run (joined on the tick index).
+        """The tick stream of a run (joined on the tick index).
 
         Each ``/command`` message is a tick; its state is that of the last ``/state``
         message at or before it, its time the ``t_s`` of its ``/command`` (format 2) or
-        ``/state`` message (format 1, one each tick).
+        ``/state`` message (format 1, one each tick). In an onboard log, its mode is that
+        of the last ``/mode`` message at or before it, its inputs its ``/control``'s.
 
         Raises:
             McapReadError: The log has no ``/state``, ``/command`` or ``/tracks``
@@ -129,15 +138,22 @@ class RunLogFile:
         """
         for topic in ("/state", "/command", "/tracks"):
             if topic not in self.schemas:
-                raise McapReadError(f"{self.path}: no {topic} channel: not a simulated run log")
+                raise McapReadError(
+                    f"{self.path}: no {topic} channel: not a log replay reads (a simulated "
+                    "run's, or an onboard run's of format 2 or later)")
         navs = {int(m.data["tick"]): m.data for m in self.messages.get("/nav", ())}
         tracks = {int(m.data["tick"]): m.data for m in self.messages["/tracks"]}
         # format 1 has a /state message each tick, format 2 one where the state changed
         states = {int(m.data["tick"]): m.data for m in self.messages["/state"]}
+        modes = {int(m.data["tick"]): m.data for m in self.messages.get("/mode", ())}
+        inputs = {int(m.data["tick"]): tuple(m.data["inputs"])
+                  for m in self.messages.get("/control", ())}
         state: dict[str, Any] | None = None
+        mode: dict[str, Any] | None = None
         for m in self.messages["/command"]:
             k = int(m.data["tick"])
             state = states.get(k, state)
+            mode = modes.get(k, mode)
             command = dict(m.data)
             t_s = command.pop("t_s", None)  # format 2: the tick's time is on /command
             if state is None or k not in tracks or (t_s is None and state["tick"] != k):
@@ -149,7 +165,10 @@ class RunLogFile:
                 None if nav is None else NavState(**{n: v for n, v in nav.items()
                                                       if n != "tick"}),
                 tuple(_track(d) for d in tracks[k]["tracks"]),
-                str(state["state"]), command)
+                str(state["state"]), command,
+                None if mode is None else str(mode["mode"]),
+                "" if mode is None else str(mode.get("override", "")),
+                inputs.get(k, ()))
 
 
 def _track(d: dict[str, Any]) -> TrackedObject:

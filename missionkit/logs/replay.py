@@ -13,6 +13,17 @@ decisions are compared with the recording: the active state, the guidance reques
 (type and every field) and the autopilot output (mode, command, desired course and
 speed, leg, cross-track, distance to go, events), exactly or within ``tolerance``.
 
+An onboard run's log (``/run``'s ``source`` is ``onboard``) is replayed on its own
+terms: the control step is built with the `onboard:` section's tuning and output the
+log records, each step is as long as the time since the recorded step before it (the
+runtime's steps follow the INS fixes on the wall clock; a recorded ``dt`` input where it
+was not), and before each step the replay does what the runtime did (``/control``:
+events such as ``start``, overrides, retunes; :mod:`missionkit.logs.inputs`). Ticks
+whose recorded mode is not AUTO (``/mode``: disarmed or the remote control, a hold, a
+return, a failsafe) were not the mission's decisions: they are replayed, so the engine
+keeps in step, but not compared unless ``compare_all``, and the result says how many
+there were of each. A mission uploaded by the ground station ends the replay there.
+
 ``overrides`` (``NAME=VALUE``) edit the mission text before it is validated: a bare
 ``NAME`` is a ``params:`` entry (``engage=8 m``), a dotted one a path of mapping keys
 (``guidance.kp=1.2``). Only the value's text changes (or one line is added for a key
@@ -28,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from missionkit.logs.inputs import MISSION_MODE, InputError, apply_inputs, step_dt
 from missionkit.logs.read import McapReadError, RecordedTick, RunLogFile, read_run
 from missionkit.logs.recorder import (
     ATTACHMENT_MISSION,
@@ -66,6 +78,7 @@ class Difference:
         field: What differs: ``state``, ``request``, ``mode``, ``command.turn``, ...
         recorded: The recorded value.
         replayed: The replayed value.
+        mode: The onboard mode of the tick (None: a simulated run's).
     """
 
     tick: int
@@ -73,6 +86,7 @@ class Difference:
     field: str
     recorded: Any
     replayed: Any
+    mode: str | None = None
 
 
 @dataclass(frozen=True)
@@ -90,6 +104,11 @@ class ReplayResult:
         differences: The differences of the first :data:`MAX_LISTED` differing ticks.
         truncated: The log had no footer (the run was killed): it was replayed to its
             last whole record.
+        not_compared: Onboard ticks not under the mission's control and so not compared,
+            each run of them with what had control: (``HOLD (broker lost: hold)``,
+            count, first tick, last tick); replayed all the same.
+        stopped: Why the replay stopped before the log's end (empty: it did not).
+        stepping: How long each step was: ``control_dt_s`` or the recorded step times.
     """
 
     source: str
@@ -101,11 +120,19 @@ class ReplayResult:
     first: Difference | None
     differences: tuple[Difference, ...] = field(default=())
     truncated: bool = False
+    not_compared: tuple[tuple[str, int, int, int], ...] = ()
+    stopped: str = ""
+    stepping: str = ""
 
     @property
     def identical(self) -> bool:
-        """The replay made every recorded decision."""
+        """The replay made every recorded decision (of the ticks compared)."""
         return self.differing_ticks == 0
+
+    @property
+    def compared(self) -> int:
+        """Ticks whose decisions were compared."""
+        return self.ticks - sum(n for _label, n, _a, _b in self.not_compared)
 
     def first_tick(self) -> tuple[Difference, ...]:
         """Every difference of the first differing tick."""
@@ -117,13 +144,18 @@ class ReplayResult:
         """The JSON form (``missionkit replay --format json``)."""
 
         def diff(d: Difference) -> dict[str, Any]:
-            return {"tick": d.tick, "t_s": d.t_s, "field": d.field, "recorded": d.recorded,
-                    "replayed": d.replayed}
+            out = {"tick": d.tick, "t_s": d.t_s, "field": d.field, "recorded": d.recorded,
+                   "replayed": d.replayed}
+            return out if d.mode is None else {**out, "mode": d.mode}
 
         return {
             "source": self.source, "mission": self.mission, "overrides": list(self.overrides),
             "tolerance": self.tolerance, "ticks": self.ticks, "identical": self.identical,
-            "truncated": self.truncated,
+            "truncated": self.truncated, "stepping": self.stepping,
+            "compared": self.compared,
+            "not_compared": [{"control": label, "ticks": n, "first": a, "last": b}
+                             for label, n, a, b in self.not_compared],
+            "stopped": self.stopped,
             "differing_ticks": self.differing_ticks,
             "first": None if self.first is None else {
                 "tick": self.first.tick, "t_s": self.first.t_s,
@@ -135,15 +167,28 @@ class ReplayResult:
         """A human-readable report."""
         given = f" with {', '.join(self.overrides)}" if self.overrides else ""
         head = f"{self.source}: mission {self.mission}{given}: {self.ticks} ticks replayed"
+        if self.stepping and self.stepping != "control_dt_s":
+            head += f" ({self.stepping})"
+        if self.not_compared:
+            head += f", {self.compared} compared"
         if self.truncated:
             head = (f"{self.source}: truncated log (the run was killed before it closed the "
                     f"file): replayed to its last whole record; `mcap recover` rewrites it "
                     f"whole\n") + head
+        notes = []
+        if self.not_compared:
+            groups = ", ".join(f"{label} {n} (tick{f's {a}-{b}' if b > a else f' {a}'})"
+                               for label, n, a, b in self.not_compared)
+            notes.append("not compared, under operator or failsafe control (replayed to keep "
+                         f"the engine in step): {groups}")
+        if self.stopped:
+            notes.append(f"stopped early: {self.stopped}")
         if self.first is None:
-            return head + "; every decision matches the recording"
+            return "\n".join([head + "; every decision matches the recording", *notes])
         first = self.first
-        lines = [head + f"; {self.differing_ticks} differ",
-                 f"first difference at tick {first.tick} (t={first.t_s:.3f} s):"]
+        mode = f", mode {first.mode}" if first.mode is not None else ""
+        lines = [head + f"; {self.differing_ticks} differ", *notes,
+                 f"first difference at tick {first.tick} (t={first.t_s:.3f} s{mode}):"]
         for d in self.first_tick():
             lines.append(f"  {d.field}: recorded {_show(d.recorded)}, replayed {_show(d.replayed)}")
         return "\n".join(lines)
@@ -265,6 +310,8 @@ def _load(log: RunLogFile, mission_file: str | Path | None,
         mission = load_mission_text(text, registry, display, refused="not replayed")
     except MissionFileError as exc:
         raise ReplayError(str(exc)) from None
+    if (info.get("control") or {}).get("vessel_model") is False:
+        return mission, None  # an onboard run without a vessel model: none in replay too
     vessel_text = log.attachments.get(ATTACHMENT_VESSEL)
     vessel_where = str(info.get("files", {}).get("vessel") or ATTACHMENT_VESSEL)
     if vessel_text is None:
@@ -294,29 +341,29 @@ def _equal(a: Any, b: Any, tol: float) -> bool:
 
 def _compare(tick: RecordedTick, state: str, request: Any, output: dict[str, Any],
              tol: float) -> list[Difference]:
-    k, t = tick.index, tick.t_s
+    k, t, mode = tick.index, tick.t_s, tick.mode
     out = []
     if state != tick.state:
-        out.append(Difference(k, t, "state", tick.state, state))
+        out.append(Difference(k, t, "state", tick.state, state, mode))
     recorded_request = tick.command.get("request")
     if recorded_request != request:  # requests compare exactly: they are the plan
-        out.append(Difference(k, t, "request", recorded_request, request))
+        out.append(Difference(k, t, "request", recorded_request, request, mode))
     rec = tick.command
     for key in sorted(set(rec) | set(output)):
         if key in _NOT_COMPARED:
             continue
         a, b = rec.get(key), output.get(key)
         if isinstance(a, dict) and isinstance(b, dict) and a.keys() == b.keys():
-            out.extend(Difference(k, t, f"{key}.{sub}", a[sub], b[sub])
+            out.extend(Difference(k, t, f"{key}.{sub}", a[sub], b[sub], mode)
                        for sub in a if not _equal(a[sub], b[sub], tol))
         elif not _equal(a, b, tol):
-            out.append(Difference(k, t, key, a, b))
+            out.append(Difference(k, t, key, a, b, mode))
     return out
 
 
 def replay_run(source: str | Path, *, mission: str | Path | None = None,
                overrides: Iterable[str] = (), tolerance: float = 0.0,
-               registry: Any = None) -> ReplayResult:
+               registry: Any = None, compare_all: bool = False) -> ReplayResult:
     """Re-run the mission logic on a recorded run and compare its decisions.
 
     Args:
@@ -326,12 +373,15 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
         tolerance: Largest numeric difference of the autopilot output counted as equal
             (0: exact; the state and the request always compare exactly).
         registry: Plugin registry (discovered if None).
+        compare_all: Compare an onboard run's ticks under operator or failsafe control
+            too (by default they are replayed but not compared).
 
     Raises:
-        ReplayError: The log cannot be read or is not a simulated run's, the mission
-            cannot be loaded, or the engine or autopilot failed during the replay.
+        ReplayError: The log cannot be read or is not a run log replay reads, the
+            mission cannot be loaded, or the engine or autopilot failed during the
+            replay.
     """
-    from missionkit.control import ControlSetupError, ControlStep
+    from missionkit.control import ControlSetupError, ControlStep, Tuning
     from missionkit.engine.registry import Registry
     from missionkit.engine.tree import EngineError
     from missionkit.guidance.errors import GuidanceError
@@ -342,36 +392,66 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
     parsed = parse_overrides(given)
     path = _log_path(source)
     try:
-        log = read_run(path, topics=("/run", "/nav", "/tracks", "/command", "/state"),
-                       truncated_ok=True)
+        log = read_run(path, topics=("/run", "/nav", "/tracks", "/command", "/state",
+                                     "/control", "/mode"), truncated_ok=True)
         info = log.run_info()
         ticks = list(log.ticks())
     except McapReadError as exc:
         raise ReplayError(str(exc)) from None
     registry = registry or Registry.discover()
     m, vessel = _load(log, mission, parsed, registry)
+    onboard = info.get("source") == "onboard"
+    setup = info.get("control") or {}
     try:
-        control = ControlStep.for_mission(m, registry, vessel,
-                                          overrides=info.get("autopilot_overrides") or None)
+        tuning = Tuning.of_mission(m, **(setup.get("tuning") or {}))
+        control = ControlStep.for_mission(m, registry, vessel, tuning=tuning,
+                                          overrides=info.get("autopilot_overrides") or None,
+                                          output=setup.get("output", "ctrl"))
     except (EngineError, ControlSetupError) as exc:
         raise ReplayError(f"mission {m.name}: cannot be replayed: {exc}") from None
-    dt_s = float(info.get("control_dt_s", 0.1))
+    fixed_dt_s = float(info.get("control_dt_s") or 0.1)  # onboard: the recorded times
     engine = control.engine
-    control.send("start")
+    if not onboard:
+        control.send("start")  # onboard, the ground station's start is a recorded input
     differing = 0
     last_request: object = object()
     request_json = "null"
     first: Difference | None = None
     listed: list[Difference] = []
+    skipped: list[list[Any]] = []
+    last_t: float | None = None
+    stopped = ""
+    replayed = 0
     for tick in ticks:
+        dt_s = fixed_dt_s
+        if onboard:
+            try:
+                recorded_dt, swapped = apply_inputs(control, tick.inputs)
+            except (InputError, ControlSetupError, KeyError, TypeError) as exc:
+                raise ReplayError(f"tick {tick.index} (t={tick.t_s:.3f} s): a recorded input "
+                                  f"cannot be applied: {exc}") from None
+            if swapped:
+                stopped = (f"at tick {tick.index} (t={tick.t_s:.3f} s) the ground station's "
+                           "uploaded mission replaced the mission; the log does not hold it")
+                break
+            dt_s = step_dt(tick.t_s, last_t) if recorded_dt is None else recorded_dt
+            last_t = tick.t_s
         try:
             res = control.step(tick.t_s, tick.nav, tick.tracks, dt_s)
         except (GuidanceError, EngineError) as exc:
             raise ReplayError(f"tick {tick.index} (t={tick.t_s:.3f} s): the replay failed in "
                               f"state {engine.state}: {type(exc).__name__}: {exc}") from None
+        replayed += 1
         request, out = res.request, res.sent_output()
         if request is not last_request:  # the engine hands the same request on
             last_request, request_json = request, encode_request(request)
+        if tick.mode is not None and tick.mode != MISSION_MODE and not compare_all:
+            label = tick.mode + (f" ({tick.override})" if tick.override else "")
+            if skipped and skipped[-1][0] == label and skipped[-1][3] == tick.index - 1:
+                skipped[-1][1:] = [skipped[-1][1] + 1, skipped[-1][2], tick.index]
+            else:  # one entry for each run of ticks under the same control
+                skipped.append([label, 1, tick.index, tick.index])
+            continue
         output = json.loads(encode_output(tick.index, out, request_json))
         diffs = _compare(tick, engine.state, output.get("request"), output, tolerance)
         if diffs:
@@ -380,5 +460,7 @@ def replay_run(source: str | Path, *, mission: str | Path | None = None,
                 first = diffs[0]
             if differing <= MAX_LISTED:
                 listed.extend(diffs)
-    return ReplayResult(str(path), m.name, given, tolerance, len(ticks), differing, first,
-                        tuple(listed), log.truncated)
+    not_compared = tuple((str(label), int(n), int(a), int(b)) for label, n, a, b in skipped)
+    return ReplayResult(str(path), m.name, given, tolerance, replayed, differing, first,
+                        tuple(listed), log.truncated, not_compared, stopped,
+                        "recorded step times" if onboard else "control_dt_s")
