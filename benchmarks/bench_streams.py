@@ -6,7 +6,7 @@ Usage (from the repository root):
     .venv/bin/python benchmarks/bench_streams.py --camera-only --width 1280 --height 720
     .venv/bin/python benchmarks/bench_streams.py --lidar-only --seconds 3
 
-Camera: tests/links/rtsp_server.py (GStreamer, Motion-JPEG over RTP, run with Debian's
+Camera: missionkit/lowlevel/rtsp_server.py (GStreamer, Motion-JPEG over RTP, run with Debian's
 /usr/bin/python3) draws into each frame its counter and the CLOCK_MONOTONIC time in ms
 at which it was drawn; ``RtspCamera`` (default low-latency settings) reads the stream
 and a callback decodes the barcode. Latency = monotonic time when the reader put the
@@ -47,7 +47,7 @@ from missionkit.sim.render_lidar import (  # noqa: E402
     render_vlp16_packets,
 )
 
-SERVER = ROOT / "tests" / "links" / "rtsp_server.py"
+SERVER = ROOT / "missionkit" / "lowlevel" / "rtsp_server.py"
 
 
 def free_port(kind: int = socket.SOCK_STREAM) -> int:

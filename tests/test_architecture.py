@@ -27,7 +27,7 @@ ALLOWED: dict[str, set[str]] = {
     "control": {"engine", "guidance", "mission", "sim"},
     "testing": {"control", "engine", "guidance", "mission", "perception"},
     "simrun": {"control", "engine", "guidance", "mission", "perception", "scoring", "sim"},
-    "lowlevel": {"guidance", "links", "sim"},
+    "lowlevel": {"guidance", "links", "perception", "sim"},
     "logs": {"control", "engine", "guidance", "links", "mission", "perception", "sim", "simrun"},
     "onboard": {"control", "engine", "guidance", "links", "logs", "mission", "perception", "sim"},
     "reports": {"engine", "mission", "scoring", "simrun"},

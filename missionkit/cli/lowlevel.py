@@ -97,6 +97,15 @@ def register(subparsers: Any) -> None:
         "the sensor's is 2368)",
     )
     p.add_argument(
+        "--camera-port",
+        metavar="N",
+        type=int,
+        default=None,
+        help="serve the synthetic camera over RTSP on this TCP port, at "
+        "rtsp://127.0.0.1:N/camera (default off; 0: any free port; needs GStreamer's RTSP "
+        "server, see docs/lowlevel-sim.md)",
+    )
+    p.add_argument(
         "--time-scale",
         metavar="X",
         type=float,
@@ -139,6 +148,7 @@ def _settings(args: argparse.Namespace) -> Any:
         "command_timeout_s": args.timeout,
         "radar_port": args.radar_port,
         "lidar_port": args.lidar_port,
+        "camera_port": args.camera_port,
     }
     if args.broker is not None:
         fields["broker_host"], fields["broker_port"] = _host_port(args.broker)
@@ -164,11 +174,44 @@ def _settings(args: argparse.Namespace) -> Any:
     return make_config(**fields)
 
 
+def _ball_count(objects: Any) -> str:
+    """``4 balls: 2 black, 2 yellow`` (or ``no balls``)."""
+    from collections import Counter
+
+    if not objects:
+        return "no balls"
+    colours = Counter(str(o.colour) for o in objects)
+    return f"{len(objects)} balls: " + ", ".join(f"{n} {c}" for c, n in sorted(colours.items()))
+
+
+def _objects(world: Any, args: argparse.Namespace) -> tuple[Any, ...]:
+    """The world's balls for this seed: the hand-placed ones and a layout's, which is
+    drawn around the mission's course as ``missionkit sim`` draws it.
+
+    Raises:
+        WorldError: The world has a layout and no ``--mission`` was given, or the layout
+            cannot be drawn.
+    """
+    from missionkit.sim import WorldError
+    from missionkit.sim.layout import resolve_objects
+
+    mission = None
+    if world.layout is not None and args.mission is None:
+        raise WorldError(f"world {world.name}: its balls are laid out around a mission's "
+                         "course: give the mission with --mission M")
+    if args.mission is not None:
+        from missionkit.simrun.run import load_mission
+
+        mission = load_mission(args.mission)
+    return resolve_objects(world, mission, args.seed)
+
+
 def cmd_lowlevel_sim(args: argparse.Namespace) -> int:
     """Handler of ``missionkit lowlevel-sim``; 0 after a clean stop, 1 if it cannot run."""
     import signal
     import threading
     import time
+    from pathlib import Path
 
     import numpy as np
 
@@ -177,21 +220,24 @@ def cmd_lowlevel_sim(args: argparse.Namespace) -> int:
     from missionkit.lowlevel.emulator import LowLevelEmulator
     from missionkit.lowlevel.sensors import balls_from_objects
     from missionkit.sim import Simulator, VesselError, WorldError, load_vessel, load_world
+    from missionkit.simrun.run import SimRunError
 
     try:
         config = _settings(args)
         world_path = args.world or default_world()
         world = load_world(world_path)
+        objects = _objects(world, args)
         simulator = Simulator(load_vessel(args.vessel), world, seed=args.seed)
         emulator = LowLevelEmulator(
             simulator,
             config,
             time_scale=args.time_scale,
-            balls=balls_from_objects([o.model_dump() for o in world.objects], world_path),
+            balls=balls_from_objects([o.model_dump() for o in objects], world_path),
             rng=np.random.default_rng([args.seed, 1]),  # sensors: apart from the boat's
+            perception_path=Path(args.vessel),
         )
         emulator.start()
-    except (ValueError, LowLevelSimError, VesselError, WorldError) as exc:
+    except (ValueError, LowLevelSimError, VesselError, WorldError, SimRunError) as exc:
         print(f"missionkit lowlevel-sim: {exc}", file=sys.stderr)
         return 1
     done = threading.Event()
@@ -205,13 +251,20 @@ def cmd_lowlevel_sim(args: argparse.Namespace) -> int:
         f"lowlevel-sim: NMEA {','.join(c.nmea_sentences)} at {c.nmea_rate_hz:g} Hz on "
         f"tcp://{c.nmea_host}:{emulator.nmea_port}; MQTT {c.broker_host}:{c.broker_port} "
         f"({c.ctrl_topic}, {c.diff_topic} in; {c.mode_topic}, {c.thrusters_topic} out); "
-        f"origin {c.origin_lat_deg:.7f},{c.origin_lon_deg:.7f}; world {world_path}"
+        f"origin {c.origin_lat_deg:.7f},{c.origin_lon_deg:.7f}; world {world_path} "
+        f"({_ball_count(objects)})"
         + (
             f"; radar on tcp://{c.radar_host}:{emulator.radar_port}"
             if c.radar_port is not None
             else ""
         )
-        + (f"; lidar to udp://{c.lidar_host}:{c.lidar_port}" if c.lidar_port is not None else ""),
+        + (f"; lidar to udp://{c.lidar_host}:{c.lidar_port}" if c.lidar_port is not None else "")
+        + (
+            f"; camera {c.camera_width_px}x{c.camera_height_px} at {c.camera_fps:g} fps on "
+            f"{emulator.camera.url}"
+            if emulator.camera is not None
+            else ""
+        ),
         flush=True,
     )
     start_s = time.monotonic()

@@ -20,9 +20,30 @@ def register(sub: Any) -> None:
     p.add_argument("--gcs", metavar="ENDPOINT", default=None,
                    help="pymavlink endpoint of the ground-station link instead of "
                    "`onboard.gcs.endpoint` (e.g. udpin:127.0.0.1:14550)")
+    p.add_argument("--camera", metavar="URL", default=None,
+                   help="RTSP URL of the camera instead of `onboard.sensors.camera_url`")
+    p.add_argument("--lidar", metavar="[HOST:]PORT", default=None,
+                   help="UDP port of the lidar (and the address to bind, default the "
+                   "file's) instead of `onboard.sensors.lidar_port`")
+    p.add_argument("--radar", metavar="HOST:PORT", default=None,
+                   help="TCP server of the radar instead of `onboard.sensors.radar_*`")
     p.add_argument("--log-dir", metavar="DIR", default=None,
                    help="where the run's log folder goes instead of `onboard.log_dir`")
+    p.add_argument("--time-scale", metavar="X", type=float, default=1.0,
+                   help="run the mission's clock X times faster than the wall clock, to "
+                   "match `missionkit lowlevel-sim --time-scale X` (software in the loop "
+                   "only; default 1)")
     p.set_defaults(func=run)
+
+
+def scaled_clock(scale: float) -> Any:
+    """A monotonic clock that runs ``scale`` times faster than ``time.monotonic``."""
+    import time
+
+    if scale == 1.0:
+        return time.monotonic
+    start = time.monotonic()
+    return lambda: start + (time.monotonic() - start) * scale
 
 
 def _host_port(text: str, flag: str) -> tuple[str, int]:
@@ -37,7 +58,7 @@ def overridden(config: Any, args: argparse.Namespace) -> Any:
     """The vessel file's onboard config with the command line's addresses.
 
     Raises:
-        ValueError: A malformed ``--ins`` or ``--broker``.
+        ValueError: A malformed ``--ins``, ``--broker``, ``--lidar`` or ``--radar``.
     """
     if args.ins is not None:
         host, port = _host_port(args.ins, "--ins")
@@ -50,6 +71,18 @@ def overridden(config: Any, args: argparse.Namespace) -> Any:
     if args.gcs is not None:
         config = config.model_copy(update={"gcs": config.gcs.model_copy(
             update={"endpoint": args.gcs})})
+    sensors: dict[str, Any] = {}
+    if args.camera is not None:
+        sensors["camera_url"] = args.camera
+    if args.lidar is not None:
+        if ":" in args.lidar:
+            sensors["lidar_host"], sensors["lidar_port"] = _host_port(args.lidar, "--lidar")
+        else:  # a bare port: bound on the file's address (all interfaces by default)
+            sensors["lidar_port"] = _host_port(f":{args.lidar}", "--lidar")[1]
+    if args.radar is not None:
+        sensors["radar_host"], sensors["radar_port"] = _host_port(args.radar, "--radar")
+    if sensors:
+        config = config.model_copy(update={"sensors": config.sensors.model_copy(update=sensors)})
     if args.log_dir is not None:
         config = config.model_copy(update={"log_dir": args.log_dir})
     return config
@@ -84,6 +117,8 @@ def run(args: argparse.Namespace) -> int:
         return 1
     try:
         config = overridden(config, args)
+        if not (args.time_scale > 0.0 and args.time_scale <= 100.0):
+            raise ValueError(f"--time-scale {args.time_scale:g}: give a factor in (0, 100]")
     except ValueError as exc:
         print(f"missionkit run: {exc}; not started", file=sys.stderr)
         return 1
@@ -101,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     if model is not None:
         log.run_folder.hull = (model.length_m, model.beam_m)
     runtime = OnboardRuntime(mission, config, registry, log=log, vessel_path=vessel,
-                             vessel=model)
+                             vessel=model, clock=scaled_clock(args.time_scale))
     done = threading.Event()
 
     def stop(_sig: int, _frame: Any) -> None:

@@ -59,6 +59,16 @@ class LowLevelSimConfig(BaseModel):
         lidar_host: Where the lidar's UDP packets go (the autonomy computer).
         lidar_port: VLP-16 data packets to this UDP port (None: no lidar; the
             sensor's default is 2368). One revolution per 0.1 s, sent at once.
+        camera_host: Address the camera's RTSP server listens on.
+        camera_port: Serve the synthetic camera over RTSP on this TCP port, at
+            ``rtsp://camera_host:camera_port/camera`` (None: no camera; 0: any free port;
+            IP cameras use 554, 8554 needs no root).
+        camera_fps: Camera frames per simulated second.
+        camera_width_px: Frame width.
+        camera_height_px: Frame height.
+        camera_quality: JPEG quality of the Motion-JPEG stream (1-100).
+        camera_python: Python interpreter with PyGObject for GStreamer's RTSP server
+            (None: this one if it can, else ``/usr/bin/python3``).
         origin_lat_deg: Latitude of the local frame's origin.
         origin_lon_deg: Longitude of the local frame's origin.
         origin_alt_m: Altitude of the origin (and of the boat).
@@ -96,6 +106,13 @@ class LowLevelSimConfig(BaseModel):
     radar_rate_hz: float = Field(default=10.0, gt=0.0, le=20.0)
     lidar_host: str = "127.0.0.1"
     lidar_port: int | None = Field(default=None, ge=1, le=65535)
+    camera_host: str = "127.0.0.1"
+    camera_port: int | None = Field(default=None, ge=0, le=65535)
+    camera_fps: float = Field(default=10.0, gt=0.0, le=30.0)
+    camera_width_px: int = Field(default=1280, ge=64, le=4096)
+    camera_height_px: int = Field(default=720, ge=48, le=4096)
+    camera_quality: int = Field(default=85, ge=1, le=100)
+    camera_python: str | None = None
     origin_lat_deg: float = Field(default=22.0185, ge=-89.9, le=89.9)
     origin_lon_deg: float = Field(default=113.7120, ge=-180.0, le=180.0)
     origin_alt_m: float = Field(default=0.0, ge=-500.0, le=10000.0)

@@ -4,7 +4,7 @@
 and each physics step: decode ``/Ctrl`` and ``/Diff`` with the links' codec, apply the
 priority rule and the remote-control mode, stop the thrusters after
 ``command_timeout_s`` without an obeyed command, keep the battery account, and produce
-the NMEA epochs, radar lines and lidar packets that fall due. The socket side
+the NMEA epochs, radar lines, lidar packets and camera frames that fall due. The socket side
 (:class:`~missionkit.lowlevel.emulator.LowLevelEmulator`) overrides the ``_emit_*``
 and ``_publish`` hooks, which do nothing here, so tests can drive the same code with
 :meth:`EmbeddedController.receive` and :meth:`EmbeddedController.advance_to`.
@@ -19,6 +19,7 @@ import threading
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -89,7 +90,8 @@ class EmulatorStatus:
         counts: ``ctrl``, ``diff`` (obeyed), ``refused_remote``, ``refused_priority``,
             ``malformed``, ``mode_changes``, ``timeouts``, ``nmea_epochs``,
             ``nmea_stale`` (no fresh INS sample: nothing sent), ``overruns``,
-            ``radar_frames``, ``lidar_scans``, ``lidar_lost`` (datagrams not sent).
+            ``radar_frames``, ``lidar_scans``, ``lidar_lost`` (datagrams not sent),
+            ``camera_frames`` (frames asked of the camera).
     """
 
     t_s: float
@@ -106,7 +108,7 @@ class EmulatorStatus:
 _COUNTERS = (
     "ctrl", "diff", "refused_remote", "refused_priority", "malformed", "mode_changes",
     "timeouts", "nmea_epochs", "nmea_stale", "overruns", "radar_frames", "lidar_scans",
-    "lidar_lost",
+    "lidar_lost", "camera_frames",
 )  # fmt: skip
 
 
@@ -117,10 +119,12 @@ class EmbeddedController:
         simulator: The simulated boat (its own command timeout is bypassed: the
             thrusters are applied every physics step).
         config: Topics, rates, failsafe, origin and sensor feeds.
-        balls: Balls in the local frame for the radar and lidar feeds
+        balls: Balls in the local frame for the radar, lidar and camera feeds
             (:func:`~missionkit.lowlevel.sensors.balls_from_objects`).
-        rng: Seeded generator of the radar and lidar noise (default seed 0); the
-            boat and its INS draw from the simulator's own generator.
+        rng: Seeded generator of the radar, lidar and camera noise (default seed 0);
+            the boat and its INS draw from the simulator's own generator.
+        perception_path: The vessel file whose perception settings mount the lidar and
+            the camera (None: the defaults).
     """
 
     def __init__(
@@ -129,6 +133,7 @@ class EmbeddedController:
         config: LowLevelSimConfig | None = None,
         balls: Sequence[Any] = (),
         rng: np.random.Generator | None = None,
+        perception_path: Path | None = None,
     ) -> None:
         self.config = config or LowLevelSimConfig()
         c = self.config
@@ -153,10 +158,13 @@ class EmbeddedController:
         self._next_battery_s = t0
         self._next_radar_s = t0 + 1.0 / c.radar_rate_hz
         self._next_lidar_s = t0 + 1.0 / LIDAR_RATE_HZ
+        self._next_camera_s = t0 + 1.0 / c.camera_fps
         radar_on, lidar_on = c.radar_port is not None, c.lidar_port is not None
+        camera = (c.camera_width_px, c.camera_height_px) if c.camera_port is not None else None
         self.sensors = (
-            SensorFeeds(balls, rng or np.random.default_rng(0), radar_on, lidar_on)
-            if radar_on or lidar_on
+            SensorFeeds(balls, rng or np.random.default_rng(0), radar_on, lidar_on, camera,
+                        perception_path)
+            if radar_on or lidar_on or camera
             else None
         )
         self._last_sent_nav_t_s = -math.inf
@@ -331,6 +339,9 @@ class EmbeddedController:
             if self.sensors.lidar is not None and t_s + eps >= self._next_lidar_s:
                 self._next_lidar_s = _next_due(self._next_lidar_s, 1.0 / LIDAR_RATE_HZ, t_s)
                 outputs.append(("lidar", self.sim.truth_nav()))
+            if self.sensors.camera is not None and t_s + eps >= self._next_camera_s:
+                self._next_camera_s = _next_due(self._next_camera_s, 1.0 / c.camera_fps, t_s)
+                outputs.append(("camera", self.sim.truth_nav()))
         return outputs
 
     def _nmea_epoch_locked(self) -> bytes:
@@ -366,6 +377,10 @@ class EmbeddedController:
                 with self._lock:
                     self._counts["lidar_scans"] += 1
                 self._emit_lidar(packets)
+            elif kind == "camera":
+                with self._lock:
+                    self._counts["camera_frames"] += 1
+                self._emit_camera(payload)
             else:
                 self._publish(kind, payload)
 
@@ -379,6 +394,9 @@ class EmbeddedController:
 
     def _emit_lidar(self, packets: list[bytes]) -> None:
         """Send one lidar revolution (nothing in-process)."""
+
+    def _emit_camera(self, truth: NavState) -> None:
+        """Ask for one camera frame at the true pose (nothing in-process)."""
 
     def _publish(self, topic: str, payload: bytes, retain: bool = False) -> None:
         """Publish on the broker (nothing in-process)."""

@@ -17,8 +17,9 @@ onboard software (``MqttLink`` + ``InsTcpClient``) can be run against it unchang
   positions converted to latitude/longitude through the mission's ``LocalFrame``;
 - publishes the remote-control mode (retained), the applied thrusters and a battery
   voltage; the mode is switched on ``mode_command_topic`` or with :meth:`set_mode`;
-- optionally serves radar target lists on a second TCP port and sends lidar
-  revolutions as VLP-16 UDP packets.
+- optionally serves radar target lists on a second TCP port, sends lidar
+  revolutions as VLP-16 UDP packets and serves the camera over RTSP
+  (:class:`~missionkit.lowlevel.camera.CameraServer`).
 
 The logic lives in :class:`~missionkit.lowlevel.core.EmbeddedController`; this
 class adds the sockets and the clock. Without :meth:`start` nothing opens a socket.
@@ -33,11 +34,14 @@ import socket
 import threading
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from missionkit.guidance.state import NavState
 from missionkit.links.mqtt_frames import encode_mode
+from missionkit.lowlevel.camera import CameraServer
 from missionkit.lowlevel.config import LowLevelSimConfig, LowLevelSimError
 from missionkit.lowlevel.core import CommandArbiter, EmbeddedController, EmulatorStatus
 from missionkit.lowlevel.tcp import BroadcastServer
@@ -57,8 +61,10 @@ class LowLevelEmulator(EmbeddedController):
         clock: Wall-like clock in seconds (default ``time.monotonic``), read only by
             the thread :meth:`start` launches.
         time_scale: Simulated seconds per clock second (1 = real time).
-        balls: Balls for the radar and lidar feeds.
-        rng: Seeded generator of the radar and lidar noise (default seed 0).
+        balls: Balls for the radar, lidar and camera feeds.
+        rng: Seeded generator of the sensors' noise (default seed 0).
+        perception_path: The vessel file whose perception settings mount the lidar and
+            the camera (None: the defaults).
 
     Raises:
         LowLevelSimError: A non-positive ``time_scale``.
@@ -72,15 +78,17 @@ class LowLevelEmulator(EmbeddedController):
         time_scale: float = 1.0,
         balls: Sequence[Any] = (),
         rng: np.random.Generator | None = None,
+        perception_path: Path | None = None,
     ) -> None:
         if not (time_scale > 0.0 and math.isfinite(time_scale)):
             raise LowLevelSimError(f"LowLevelEmulator: time_scale must be > 0, got {time_scale}")
-        super().__init__(simulator, config, balls, rng)
+        super().__init__(simulator, config, balls, rng, perception_path)
         self.clock = clock
         self.time_scale = time_scale
         self._server: BroadcastServer | None = None
         self._radar_server: BroadcastServer | None = None
         self._lidar_socket: socket.socket | None = None
+        self._camera: CameraServer | None = None
         self._client: Any = None  # paho.mqtt.client.Client, imported lazily
         self._connected = threading.Event()
         self._thread: threading.Thread | None = None
@@ -95,6 +103,11 @@ class LowLevelEmulator(EmbeddedController):
     def radar_port(self) -> int:
         """Port of the radar server (0 when not serving)."""
         return self._radar_server.port if self._radar_server is not None else 0
+
+    @property
+    def camera(self) -> CameraServer | None:
+        """The camera's RTSP server (its ``url``, frame counts), None when not serving."""
+        return self._camera
 
     def _connection_info(self) -> tuple[bool, int, int]:
         clients = self._server.stats.clients if self._server is not None else 0
@@ -123,6 +136,10 @@ class LowLevelEmulator(EmbeddedController):
         if lost:
             with self._lock:
                 self._counts["lidar_lost"] += lost
+
+    def _emit_camera(self, truth: NavState) -> None:
+        if self._camera is not None:
+            self._camera.offer(truth)
 
     def _publish(self, topic: str, payload: bytes, retain: bool = False) -> None:
         client = self._client
@@ -157,6 +174,13 @@ class LowLevelEmulator(EmbeddedController):
             if c.lidar_port is not None:
                 self._lidar_socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
                 self._lidar_socket.setblocking(False)
+            if c.camera_port is not None and self.sensors is not None:
+                self._camera = CameraServer(
+                    self.sensors.camera_frame, (c.camera_width_px, c.camera_height_px),
+                    c.camera_host, c.camera_port, fps=c.camera_fps, quality=c.camera_quality,
+                    python=c.camera_python,
+                )
+                self._camera.start()
         except LowLevelSimError:
             self._close_servers()
             raise
@@ -250,6 +274,9 @@ class LowLevelEmulator(EmbeddedController):
         if self._lidar_socket is not None:
             self._lidar_socket.close()
             self._lidar_socket = None
+        if self._camera is not None:
+            self._camera.stop()
+            self._camera = None
 
     def __enter__(self) -> LowLevelEmulator:
         self.start()

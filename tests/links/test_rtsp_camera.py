@@ -1,6 +1,6 @@
 """RTSP camera reader against a real GStreamer RTSP server on 127.0.0.1.
 
-The server (tests/links/rtsp_server.py, run with Debian's /usr/bin/python3) draws the
+The server (missionkit/lowlevel/rtsp_server.py, run with Debian's /usr/bin/python3) draws the
 frame counter and its send time (CLOCK_MONOTONIC, ms) as barcodes into each frame, so
 the tests know which frame they got and how old it is.
 """
@@ -22,7 +22,7 @@ from missionkit.links.rtsp_camera import (
 )
 from tests.links.conftest import free_port
 
-SERVER = Path(__file__).resolve().parent / "rtsp_server.py"
+SERVER = Path(__file__).resolve().parents[2] / "missionkit" / "lowlevel" / "rtsp_server.py"
 SYSTEM_PYTHON = "/usr/bin/python3"
 WIDTH, HEIGHT, FPS = 320, 240, 10
 

@@ -587,8 +587,13 @@ def test_run_takes_this_computers_addresses_from_the_command_line(tmp_path: Path
     config, _, _ = load_onboard(ROOT / "vessels/iivc_catamaran.yaml")
     assert config is not None and config.ins.host == "192.168.1.20"  # the boat's LAN
     args = argparse.Namespace(ins="127.0.0.1:4101", broker=":1884",
-                              gcs="udpin:127.0.0.1:14551", log_dir=str(tmp_path))
+                              gcs="udpin:127.0.0.1:14551", log_dir=str(tmp_path),
+                              camera="rtsp://127.0.0.1:8554/camera", lidar="2369",
+                              radar="127.0.0.1:4002")
     local = overridden(config, args)
+    assert local.sensors.camera_url == "rtsp://127.0.0.1:8554/camera"
+    assert (local.sensors.lidar_host, local.sensors.lidar_port) == ("0.0.0.0", 2369)
+    assert (local.sensors.radar_host, local.sensors.radar_port) == ("127.0.0.1", 4002)
     assert (local.ins.host, local.ins.port) == ("127.0.0.1", 4101)
     assert (local.mqtt.host, local.mqtt.port) == ("127.0.0.1", 1884)
     assert local.mqtt.battery_topic == config.mqtt.battery_topic  # the rest is the file's

@@ -36,6 +36,7 @@ from missionkit.perception.chain import PerceptionChain
 from missionkit.perception.config import PerceptionConfigError, load_perception, settings_folder
 from missionkit.perception.fusion import FusionConfig
 from missionkit.perception.lidar import LidarPipeline
+from missionkit.perception.lidar_config import LidarConfig
 from missionkit.perception.tracking import Tracker
 from missionkit.perception.types import Detection, TrackedObject
 from missionkit.perception.vision import BallDetector
@@ -46,7 +47,14 @@ from missionkit.sim.render_lidar import BallTarget, LidarPose, SyntheticLidar, S
 from missionkit.sim.vessel import VesselState
 from missionkit.sim.world import WorldObject
 
-__all__ = ["STAGES", "SensorPerception", "SensorSetupError"]
+__all__ = [
+    "STAGES",
+    "SensorPerception",
+    "SensorSetupError",
+    "check_paintable",
+    "lidar_targets",
+    "synthetic_lidar",
+]
 
 _LOG = logging.getLogger("missionkit.sim.perception")
 _EPS_S = 1e-6
@@ -57,6 +65,38 @@ STAGES = ("render_camera", "render_lidar", "camera_pipeline", "lidar_pipeline",
 
 class SensorSetupError(ValueError):
     """Perception settings or balls the synthetic sensors cannot work with."""
+
+
+def check_paintable(balls: Sequence[tuple[str, str | None]]) -> None:
+    """Check that the synthetic camera can paint each ``(where, colour)``.
+
+    Raises:
+        SensorSetupError: The first ball whose colour the renderer does not know.
+    """
+    for where, colour in balls:
+        if colour not in BALL_BGR:
+            raise SensorSetupError(
+                f"{where}: the synthetic camera cannot paint colour {colour!r}; "
+                f"known: {', '.join(sorted(BALL_BGR))}")
+
+
+def synthetic_lidar(lidar: LidarConfig) -> SyntheticLidar:
+    """The synthetic lidar mounted and scanning as the vessel's ``lidar`` settings say
+    (lever arm, mounting angles, reference height, rate, azimuth step, range noise)."""
+    return SyntheticLidar(SyntheticLidarConfig(
+        lever_arm_m=lidar.lever_arm_m,
+        mount_rpy_rad=(lidar.mount_roll_rad, lidar.mount_pitch_rad, lidar.mount_yaw_rad),
+        reference_height_m=lidar.reference_height_m,
+        rate_hz=lidar.scan_rate_hz,
+        azimuth_step_deg=math.degrees(lidar.azimuth_resolution_rad),
+        range_sigma_m=lidar.range_sigma_m,
+    ))
+
+
+def lidar_targets(balls: Sequence[Any]) -> list[BallTarget]:
+    """The lidar's targets for balls with ``x_m``, ``y_m`` and ``size_m`` (floating on
+    the water, as the camera draws them)."""
+    return [BallTarget(b.x_m, b.y_m, b.size_m, 1.0) for b in balls]
 
 
 class SensorPerception:
@@ -97,11 +137,7 @@ class SensorPerception:
             pcfg, _source = load_perception(perception_path)
         except PerceptionConfigError as exc:
             raise SensorSetupError(str(exc)) from None
-        for k, obj in enumerate(objects):
-            if obj.colour not in BALL_BGR:
-                raise SensorSetupError(
-                    f"objects[{k}] (id {obj.id}): the synthetic camera cannot paint colour "
-                    f"{obj.colour!r}; known: {', '.join(sorted(BALL_BGR))}")
+        check_paintable([(f"objects[{k}] (id {o.id})", o.colour) for k, o in enumerate(objects)])
         base = settings_folder(perception_path)
         self.config = config
         camera = pcfg.camera.camera_model(base, (config.camera_width_px,
@@ -112,14 +148,7 @@ class SensorPerception:
                                        SceneConfig())
         self.detector = BallDetector(camera, pcfg.vision_config(), mounting)
         lid = pcfg.lidar.model_copy(update={"scan_rate_hz": config.lidar_hz})
-        self.lidar = SyntheticLidar(SyntheticLidarConfig(
-            lever_arm_m=lid.lever_arm_m,
-            mount_rpy_rad=(lid.mount_roll_rad, lid.mount_pitch_rad, lid.mount_yaw_rad),
-            reference_height_m=lid.reference_height_m,
-            rate_hz=config.lidar_hz,
-            azimuth_step_deg=math.degrees(lid.azimuth_resolution_rad),
-            range_sigma_m=lid.range_sigma_m,
-        ))
+        self.lidar = synthetic_lidar(lid)
         self.pipeline = LidarPipeline(lid)
         self._lidar_rng = np.random.default_rng([seed, DETECTION_SALT, 2])
         self.chain = PerceptionChain(config.tracker_config(pcfg))
@@ -132,7 +161,7 @@ class SensorPerception:
         self._reach_m = max(self.lidar.config.max_range_m, 100.0)
         self._xy = np.array([[o.x_m, o.y_m] for o in objects], float).reshape(-1, 2)
         self._balls = [Ball(o.x_m, o.y_m, o.colour, o.size_m) for o in objects]
-        self._targets = [BallTarget(o.x_m, o.y_m, o.size_m, 1.0) for o in objects]
+        self._targets = lidar_targets(objects)
         self._n_cam = self._n_lidar = 0
         self.frames: dict[str, Any] = {}
         self.last_camera: list[Detection] = []
