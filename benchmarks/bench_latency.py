@@ -62,6 +62,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import paho.mqtt.client as mqtt
 
@@ -273,12 +274,24 @@ def main() -> int:
     tmp = Path(tempfile.mkdtemp(prefix="mk-latency-"))
     broker = load_broker()(tmp)
     broker.start()
+    helpers: list[subprocess.Popen[str]] = []
+    try:
+        return measure(args, tmp, broker, helpers)
+    finally:  # also after a failure: no mosquitto, sender or runtime left behind
+        for helper in helpers:
+            if helper.poll() is None:
+                helper.kill()
+                helper.wait(10)
+        broker.stop()
+
+
+def measure(args: argparse.Namespace, tmp: Path, broker: Any,
+            helpers: list[subprocess.Popen[str]]) -> int:
     frames = Frames(broker.port, ("/Ctrl", "/Floor"))
     floor = measure_floor(broker.port, args.rate, args.floor_count or args.count, frames)
     server = socket.create_server(("127.0.0.1", 0))
     ins_port = server.getsockname()[1]
     (tmp / "m.yaml").write_text(MISSION)
-    helpers: list[subprocess.Popen[str]] = []
     sensors = ""
     if args.streams:
         rtsp_port, lidar_port = free_port(socket.SOCK_STREAM), free_port(socket.SOCK_DGRAM)
@@ -311,6 +324,7 @@ def main() -> int:
          "--vessel", str(tmp / "vessel.yaml")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
+    helpers.append(proc)
     server.settimeout(20.0)
     conn, _ = server.accept()
     conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
@@ -345,11 +359,10 @@ def main() -> int:
     wall = time.perf_counter() - wall0
     proc.terminate()
     _, err = proc.communicate(timeout=30)
-    for helper in helpers:
+    for helper in helpers[:-1]:
         helper.terminate()
         helper.wait(10)
     frames.stop()
-    broker.stop()
     ctrl = frames.arrivals["/Ctrl"]
     records = command_records(tmp / "runs")
     lat = pair(sent, ctrl, records)
