@@ -31,10 +31,11 @@ records let a field engineer read the latency of a run at sea from its log and a
 capture of the broker's traffic.
 
 **The floor.** In the same run, before `missionkit run` starts, a separate Python
-process publishes a /Ctrl-sized frame through paho (``loop_start``, as the runtime's
-MQTT link does) at the same rate to the same mosquitto, stamped with its send time;
-the same subscriber receives it: the bare paho -> mosquitto -> paho round trip on
-loopback, printed beside the runtime's figures.
+process publishes a small frame through paho (``loop_start``, as the runtime's MQTT
+link does) at the same rate to the same mosquitto, stamped with its send time and a
+sequence number; the same subscriber receives it: the bare paho -> mosquitto -> paho
+round trip on loopback, after the same 2 s warm-up, printed beside the runtime's
+figures.
 
 Also reports the CPU time the `missionkit run` process (and its perception child
 processes, if any) used per wall second, and the old "next frame after the sentence"
@@ -103,7 +104,8 @@ while True:
 """
 
 # The floor: paho in its own process, network thread started as MqttLink does, a
-# 9-byte frame (a /Ctrl frame's size) whose first 8 bytes are the send time.
+# frame of the send time and a sequence number; the first 2 s are a warm-up (the
+# first few frames after a connection take 10-35 ms here), as for the runtime.
 FLOOR_PUBLISHER = """
 import struct, sys, time
 import paho.mqtt.client as mqtt
@@ -116,7 +118,7 @@ period, t_next = 1.0 / rate, time.perf_counter()
 for _ in range(count):
     while time.perf_counter() < t_next:
         time.sleep(max(0.0, t_next - time.perf_counter() - 0.0005))
-    client.publish("/Floor", struct.pack("<dB", time.perf_counter(), 100), qos=0)
+    client.publish("/Floor", struct.pack("<dI", time.perf_counter(), _), qos=0)
     t_next += period
 time.sleep(0.5)
 client.disconnect()
@@ -198,11 +200,16 @@ class Frames:
 
 
 def measure_floor(port: int, rate: float, count: int, frames: Frames) -> list[float]:
-    """The bare paho -> mosquitto -> paho latencies (ms) of ``count`` frames."""
-    subprocess.run([sys.executable, "-c", FLOOR_PUBLISHER, str(port), str(rate), str(count)],
-                   check=True, timeout=count / rate + 60)
-    out = [(t - struct.unpack("<d", payload[:8])[0]) * 1000.0
-           for t, payload in frames.arrivals["/Floor"]]
+    """The bare paho -> mosquitto -> paho latencies (ms) of ``count`` frames (after
+    a 2 s warm-up)."""
+    warmup = int(2 * rate)
+    subprocess.run([sys.executable, "-c", FLOOR_PUBLISHER, str(port), str(rate),
+                    str(warmup + count)], check=True, timeout=count / rate + 60)
+    out = []
+    for t, payload in frames.arrivals["/Floor"]:
+        sent, seq = struct.unpack("<dI", payload)
+        if seq >= warmup:
+            out.append((t - sent) * 1000.0)
     if len(out) != count:
         print(f"floor: {count - len(out)} of {count} frames lost")
     return out
