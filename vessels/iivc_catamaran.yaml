@@ -83,6 +83,7 @@ onboard:
     low_battery_v: 22.0                    # 6S packs (25.2 V full, 21.0 V empty): ~25 % left
     low_battery: return
     return_to: start
+  battery: {full_v: 25.2, empty_v: 21.0}   # the charge the ground station shows (linear)
   output: ctrl
   require_arming: true
   log_dir: runs

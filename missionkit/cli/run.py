@@ -36,16 +36,6 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def scaled_clock(scale: float) -> Any:
-    """A monotonic clock that runs ``scale`` times faster than ``time.monotonic``."""
-    import time
-
-    if scale == 1.0:
-        return time.monotonic
-    start = time.monotonic()
-    return lambda: start + (time.monotonic() - start) * scale
-
-
 def _host_port(text: str, flag: str) -> tuple[str, int]:
     """``HOST:PORT`` (or ``:PORT``, loopback) of a command-line flag."""
     host, sep, port = text.rpartition(":")
@@ -98,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     from missionkit.engine.registry import Registry
     from missionkit.mission.diagnostics import format_text
     from missionkit.mission.load import MissionFileError, load_mission
+    from missionkit.onboard.clock import run_clock
     from missionkit.onboard.config import load_onboard
     from missionkit.onboard.runtime import OnboardRuntime, RunLog
     from missionkit.sim.params import VesselError, load_vessel
@@ -136,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     if model is not None:
         log.run_folder.hull = (model.length_m, model.beam_m)
     runtime = OnboardRuntime(mission, config, registry, log=log, vessel_path=vessel,
-                             vessel=model, clock=scaled_clock(args.time_scale))
+                             vessel=model, clock=run_clock(args.time_scale))
     done = threading.Event()
 
     def stop(_sig: int, _frame: Any) -> None:

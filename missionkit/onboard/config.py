@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from missionkit.links.ins_tcp import InsTcpConfig
 from missionkit.links.liveview import LiveViewConfig
@@ -94,6 +94,31 @@ class TuningSection(_Section):
     victory_radius_m: float | None = Field(None, gt=0)
 
 
+class BatterySection(_Section):
+    """The batteries' voltage range, for the charge the ground station is shown.
+
+    The charge is read linearly between the two voltages (a rough state of charge:
+    Li-ion is flatter mid-range and sags under load); without both, it is unknown.
+    """
+
+    full_v: float | None = Field(None, gt=0, description="voltage of full batteries")
+    empty_v: float | None = Field(None, gt=0, description="voltage of empty batteries")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> BatterySection:
+        if self.full_v is not None and self.empty_v is not None and self.empty_v >= self.full_v:
+            raise ValueError(f"empty_v ({self.empty_v:g} V) must be under full_v "
+                             f"({self.full_v:g} V)")
+        return self
+
+    def percent(self, volts: float | None) -> float | None:
+        """Charge in percent (0-100) at ``volts``, None when unknown."""
+        if volts is None or self.full_v is None or self.empty_v is None:
+            return None
+        share = (volts - self.empty_v) / (self.full_v - self.empty_v)
+        return 100.0 * min(1.0, max(0.0, share))
+
+
 class OnboardConfig(_Section):
     """Everything `missionkit run` needs besides the mission."""
 
@@ -102,6 +127,7 @@ class OnboardConfig(_Section):
     gcs: GcsSection = Field(default_factory=GcsSection)
     sensors: SensorsSection = Field(default_factory=SensorsSection)
     failsafe: FailsafeSection = Field(default_factory=FailsafeSection)
+    battery: BatterySection = Field(default_factory=BatterySection)
     tuning: TuningSection = Field(default_factory=TuningSection)
     output: Literal["ctrl", "diff"] = Field(
         "ctrl", description="command the low-level controller with /Ctrl or /Diff"

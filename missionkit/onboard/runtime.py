@@ -257,13 +257,12 @@ class OnboardRuntime:
         self._record("param", name=name, value=value)
 
     def _on_mission(self, points: list[tuple[float, float]]) -> None:
-        from .uploaded import mission_with_waypoints
+        from .uploaded import mission_with_waypoints, upload_text
 
         local = [self.frame.to_local(lat, lon) for lat, lon in points]
-        new = mission_with_waypoints(self.engine.mission, local)
-        answer = self.engine.request_swap(new)
-        self._say(f"upload of {len(points)} waypoints (was {len(self.gcs.mission.items)}): "
-                  f"{answer.message}", "info")
+        running, plan = self.engine.mission, self.engine.world.active_plan
+        answer = self.engine.request_swap(mission_with_waypoints(running, local))
+        self._say(upload_text(running, plan, len(points), answer.message), "info")
 
     def _on_gcs_link(self, up: bool) -> None:
         self._record("gcs_link", up=up)

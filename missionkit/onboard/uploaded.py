@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
+from typing import Any
 
 from missionkit.engine.registry import Registry
 from missionkit.mission.declarations import TakesUploadedWaypoints
@@ -103,3 +104,18 @@ transitions:
         problems = "; ".join(d.message for d in result.diagnostics if d.severity == "error")
         raise ValueError(f"uploaded waypoints do not make a mission: {problems}")
     return result.mission
+
+
+def upload_text(running: Mission, plan: Any, n_points: int, answer: str) -> str:
+    """What the operator is told of an upload: what it replaces and what happens now.
+
+    Args:
+        running: The mission running when the upload came.
+        plan: Its active plan (``waypoints``, ``leg_index``), or None.
+        n_points: Waypoints uploaded.
+        answer: The engine's answer to the swap.
+    """
+    was = f"mission `{running.name}`"
+    if plan is not None:
+        was += f" (plan of {len(plan.waypoints)} waypoints, on leg {plan.leg_index + 1})"
+    return f"upload of {n_points} waypoints replaces {was}: {answer}"

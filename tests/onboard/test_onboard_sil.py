@@ -214,6 +214,31 @@ def rig(tmp_path: Path) -> Iterator[dict[str, Any]]:
         broker.stop()
 
 
+def log_records(folder: Path) -> list[dict[str, Any]]:
+    """The whole records of a run folder's JSON-lines log so far."""
+    import json
+
+    out = []
+    for line in (folder / "log.jsonl").read_text().splitlines():
+        try:
+            out.append(json.loads(line))
+        except json.JSONDecodeError:  # the line being written
+            break
+    return out
+
+
+def test_the_ground_station_sees_the_battery_charge_from_the_vessels_range(
+        tmp_path: Path) -> None:
+    """The shipped vessel file gives the 6S packs' range (21.0-25.2 V): SYS_STATUS says
+    the voltage the embedded computer publishes and the charge read from it."""
+    with cli_run(tmp_path) as (_proc, gcs):
+        msg = gcs.wait("SYS_STATUS", lambda m: m.voltage_battery != 65535, timeout_s=10.0)
+    volts = msg.voltage_battery / 1000.0
+    assert 21.0 < volts <= 25.3
+    expected = 100.0 * (volts - 21.0) / (25.2 - 21.0)
+    assert abs(msg.battery_remaining - min(100.0, expected)) <= 1.0, (volts, msg)
+
+
 def arm_and_start(gcs: GroundStation) -> None:
     gcs.wait("HEARTBEAT", lambda m: m.type == mavutil.mavlink.MAV_TYPE_SURFACE_BOAT)
     ack = gcs.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
@@ -463,6 +488,9 @@ def test_an_uploaded_waypoint_list_runs_as_the_mission(rig: dict[str, Any]) -> N
     ack = gcs.wait("MISSION_ACK", timeout_s=3.0)
     assert ack.type == mavutil.mavlink.MAV_MISSION_ACCEPTED
     assert wait_until(lambda: runtime.engine.mission.name == "uploaded_waypoints", 5.0)
+    # the operator is told what the upload replaced (the log has the STATUSTEXT whole)
+    said = [r["text"] for r in log_records(rig["tmp"] / "run") if r["kind"] == "text"]
+    assert any("upload of 3 waypoints replaces mission `sil_short`" in t for t in said), said
     arm_and_start(gcs)
     gcs.wait("STATUSTEXT", lambda m: "-> finished" in m.text, timeout_s=45.0)
     truth = emu.sim.truth()
