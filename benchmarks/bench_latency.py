@@ -262,12 +262,15 @@ def pair(sent: dict[float, float], frames: list[tuple[float, bytes]],
         if key in sent:
             inside.append((float(rec["t_s"]) - float(rec["fix_rx_s"])) * 1000.0)  # type: ignore[arg-type]
     command = [(first[key] - t) * 1000.0 for key, t in sent.items() if key in first]
+    t0 = min(sent.values())
+    when = [t - t0 for key, t in sent.items() if key in first]
     sentence = []
     for key, t in sent.items():
         i = bisect.bisect_left(seen_tow, key)
         sentence.append((seen_at[i] - t) * 1000.0 if i < len(seen_at) else math.inf)
     skipped = [1.0 for key in sent if key not in first]
-    return {"command": command, "sentence": sentence, "inside": inside, "skipped": skipped}
+    return {"command": command, "sentence": sentence, "inside": inside, "skipped": skipped,
+            "when": when}
 
 
 def main() -> int:
@@ -277,6 +280,8 @@ def main() -> int:
     parser.add_argument("--floor-count", type=int, default=None,
                         help="frames of the bare broker round trip (default: --count)")
     parser.add_argument("--streams", action="store_true", help="camera and lidar streams too")
+    parser.add_argument("--worst", type=int, default=0,
+                        help="also list the N slowest commands with their send time")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="mk-latency-"))
     broker = load_broker()(tmp)
@@ -383,6 +388,10 @@ def measure(args: argparse.Namespace, tmp: Path, broker: Any,
           f"another process, same rate)")
     print(f"inside the runtime:  {percentiles(lat['inside'])}  (fix received -> publish "
           "returned, runtime clock)")
+    if args.worst:
+        slow = sorted(zip(lat["command"], lat["when"], strict=True), reverse=True)
+        print("slowest: " + ", ".join(f"{v:.1f} ms at {w:.3f} s" for v, w in
+                                      slow[: args.worst]))
     arrivals = [t for t, _ in ctrl]  # the old pairing, for comparison with older figures
     old = []
     for s in sorted(sent.values()):

@@ -9,8 +9,10 @@ over (mode REMOTE), every ``publish_*`` is refused and says so. paho's network t
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
+import socket
 import threading
 import time
 from collections import Counter
@@ -102,6 +104,7 @@ class MqttLink:
         client.reconnect_delay_set(cfg.reconnect_min_delay_s, cfg.reconnect_max_delay_s)
         client.on_connect = self._on_connect
         client.on_disconnect = self._on_disconnect
+        client.on_socket_open = _no_delay
         client.on_message = self._on_message
         return client
 
@@ -359,3 +362,12 @@ class MqttLink:
             return
         with self._lock:
             self._battery, self._battery_t = volts, self._clock()
+
+
+def _no_delay(_client: Any, _userdata: Any, sock: Any) -> None:
+    """TCP_NODELAY on the broker connection: a command is a few bytes and must leave at
+    once. With Nagle's algorithm on (paho leaves it on) the /Ctrl stream stalled 35-45 ms
+    after every keep-alive ping (each ``keepalive_s``), small frames held back until the
+    broker acknowledged the bytes before them (benchmarks/bench_latency.py)."""
+    with contextlib.suppress(OSError, AttributeError):  # a socket without TCP options
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
