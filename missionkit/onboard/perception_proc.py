@@ -31,6 +31,7 @@ import functools
 import logging
 import multiprocessing
 import multiprocessing.connection
+import os
 import pickle
 import signal
 import sys
@@ -54,6 +55,10 @@ NavValues = tuple[float, float, float, float, float] | None
 NAV_WAIT_S = 0.5
 #: Back-off before a dead child is started again: first, growth, longest.
 RESTART_S = (1.0, 2.0, 10.0)
+#: Niceness added to a pipeline process: when the cores are busy, the control step's
+#: process gets the CPU first and perception takes what is left (it keeps the newest
+#: frame only, so it falls behind by dropping frames, never by queueing them).
+PIPELINE_NICE = 10
 
 
 def nav_values(nav: NavState | None) -> NavValues:
@@ -172,6 +177,8 @@ def child_main(name: str, open_stream: Callable[[], Any], config: Any, base_dir:
                conn: Any) -> None:
     """The child process: open the stream, then each new frame -> detections -> parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's; it stops us
+    with contextlib.suppress(OSError):
+        os.nice(PIPELINE_NICE)
     try:
         stream = open_stream()
         stream.start()

@@ -17,6 +17,7 @@ import pytest
 from missionkit.guidance.state import NavState
 from missionkit.onboard.health import STREAM_STALE_S
 from missionkit.onboard.perception import PerceptionService
+from missionkit.onboard.perception_proc import PIPELINE_NICE
 from missionkit.perception.config import load_perception, settings_folder
 from missionkit.perception.lidar import LidarPipeline, load_point_cloud
 from missionkit.perception.types import Detection
@@ -182,6 +183,9 @@ def test_stop_kills_a_process_that_does_not_stop_within_the_bound() -> None:
     service.start()
     proc = service.processes["camera"]
     assert proc.alive
+    # perception yields the CPU to the control step's process when the cores are busy
+    assert proc.pid is not None and wait_until(
+        lambda: os.getpriority(os.PRIO_PROCESS, proc.pid) == os.nice(0) + PIPELINE_NICE, 10.0)
     started = time.monotonic()
     service.stop(timeout_s=1.0)
     took = time.monotonic() - started
