@@ -44,7 +44,10 @@ figure for comparison with earlier measurements.
 With --streams the same `missionkit run` also reads a 1280x720 10 fps camera over
 RTSP (GStreamer's RTSP server, tests/links/rtsp_server.py, run with Debian's
 /usr/bin/python3) and VLP-16 lidar packets over UDP (a sender process replaying
-rendered revolutions at 10 Hz), and runs the camera and lidar pipelines on them.
+rendered revolutions at 10 Hz), and runs the camera and lidar pipelines on them. The
+two stand-ins run at nice 10 (--sensor-nice): on the boat the camera encodes and the
+lidar sends on their own hardware, here they share the two cores with the system
+under test; the RTSP server's H.264 encoding alone takes a good part of a core.
 """
 
 from __future__ import annotations
@@ -280,6 +283,9 @@ def main() -> int:
     parser.add_argument("--floor-count", type=int, default=None,
                         help="frames of the bare broker round trip (default: --count)")
     parser.add_argument("--streams", action="store_true", help="camera and lidar streams too")
+    parser.add_argument("--sensor-nice", type=int, default=10,
+                        help="niceness of the camera and lidar stand-ins (0: as before "
+                             "2026-12-22)")
     parser.add_argument("--worst", type=int, default=0,
                         help="also list the N slowest commands with their send time")
     args = parser.parse_args()
@@ -307,15 +313,16 @@ def measure(args: argparse.Namespace, tmp: Path, broker: Any,
     sensors = ""
     if args.streams:
         rtsp_port, lidar_port = free_port(socket.SOCK_STREAM), free_port(socket.SOCK_DGRAM)
+        nice = ["nice", "-n", str(args.sensor_nice)]
         helpers.append(subprocess.Popen(
-            ["/usr/bin/python3", str(ROOT / "tests/links/rtsp_server.py"), "--port",
+            [*nice, "/usr/bin/python3", str(ROOT / "tests/links/rtsp_server.py"), "--port",
              str(rtsp_port), "--width", "1280", "--height", "720", "--fps", "10",
              "--source", "ball", "--lifetime-s", "900"],
             stdout=subprocess.PIPE, text=True,
         ))
         assert helpers[-1].stdout is not None and "READY" in helpers[-1].stdout.readline()
         helpers.append(subprocess.Popen(
-            [sys.executable, "-c", LIDAR_SENDER, str(lidar_port)], text=True
+            [*nice, sys.executable, "-c", LIDAR_SENDER, str(lidar_port)], text=True
         ))
         sensors = (
             f"  sensors: {{camera_url: 'rtsp://127.0.0.1:{rtsp_port}/test', "
