@@ -24,6 +24,7 @@ import functools
 import logging
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +41,9 @@ if TYPE_CHECKING:
     from .perception_proc import PipelineProcess
 
 _LOG = logging.getLogger("missionkit.run.perception")
+
+#: Navigation states kept to place late frames at their own time (seconds).
+NAV_HISTORY_S = 3.0
 
 
 class Stream(Protocol):
@@ -108,6 +112,7 @@ class PerceptionService:
         self.chain: PerceptionChain = PerceptionChain(self.config.tracker_config())
         self._lock = threading.Lock()
         self._slots = {name: _Slot([], 0.0) for name in ("camera", "lidar", "radar")}
+        self._history: deque[NavState] = deque()
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
         self._radar_counts = {"frames": 0, "errors": 0}
@@ -234,13 +239,24 @@ class PerceptionService:
     def tracks(self, nav: NavState) -> list[TrackedObject]:
         """Run the chain on the detections each source made since the last call.
 
+        Each frame's detections are placed with the navigation state interpolated at the
+        frame's time from the states of the last :data:`NAV_HISTORY_S` seconds (frames
+        arrive late: RTSP alone is 0.1-0.2 s), not with the newest.
+
         Args:
-            nav: The navigation state to place them with; its ``t_s`` is the update's
-                time. A state too far from the frames' time places nothing this call.
+            nav: The newest navigation state; its ``t_s`` is the update's time. A frame
+                too far from every state's time places nothing.
         """
         with self._lock:
             fresh = {name: slot.detections for name, slot in self._slots.items() if slot.fresh}
             for slot in self._slots.values():
                 slot.fresh = False
+        history = self._history
+        if history and nav.t_s < history[-1].t_s:  # a clock step back: start again
+            history.clear()
+        if not history or nav.t_s > history[-1].t_s:
+            history.append(nav)
+        while history and history[0].t_s < nav.t_s - NAV_HISTORY_S:
+            history.popleft()
         return self.chain.update(fresh.get("camera", []), fresh.get("lidar", []),
-                                 fresh.get("radar", []), nav, nav.t_s)
+                                 fresh.get("radar", []), nav, nav.t_s, tuple(history))

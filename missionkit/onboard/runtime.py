@@ -483,5 +483,6 @@ def _track_record(track: Any, t0: float) -> dict[str, Any]:
         "x_m": round(track.x_m, 3),
         "y_m": round(track.y_m, 3),
         "sigma_m": round(track.sigma_m, 3),
+        "confirmed": bool(track.confirmed),
         "last_detection_t_s": round(track.last_detection_t_s - t0, 3),
     }

@@ -19,7 +19,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from missionkit.guidance.state import NavState
-from missionkit.perception.fusion import FusionConfig, FusionError, LocalDetection, fuse, to_local
+from missionkit.perception.fusion import (
+    FusionConfig,
+    FusionError,
+    LocalDetection,
+    fuse,
+    interpolate_nav,
+    to_local,
+)
 from missionkit.perception.tracking import Tracker, TrackerConfig
 from missionkit.perception.types import Detection, TrackedObject
 
@@ -51,8 +58,8 @@ class PerceptionChain:
         self.placement_failures = 0
 
     def update(self, camera: Sequence[Detection], lidar: Sequence[Detection],
-               radar: Sequence[Detection], nav: NavState | None, t_s: float
-               ) -> list[TrackedObject]:
+               radar: Sequence[Detection], nav: NavState | None, t_s: float,
+               history: Sequence[NavState] = ()) -> list[TrackedObject]:
         """Fuse one tick's newest detections of each source, place them, update the tracker.
 
         Every call updates the tracker, with no detections when there are none, so its
@@ -65,6 +72,13 @@ class PerceptionChain:
             nav: The navigation solution to place them with (the caller picks the one
                 for their time), or None before the first: then nothing is placed.
             t_s: Time of this update; never earlier than the previous one.
+            history: Recent navigation solutions, oldest first (the latest may be
+                ``nav``). When given, the detections of each frame time are placed with
+                the solution interpolated at that time
+                (:func:`~missionkit.perception.fusion.interpolate_nav`), as a boat whose
+                frames arrive late must: a camera frame 0.3 s old on a boat turning at
+                15 deg/s is placed 4.5 deg off with the newest solution. A frame time
+                that cannot be placed loses its own detections, not the others'.
 
         Returns:
             Every track, sorted by id (tentative ones with ``confirmed=False``).
@@ -76,9 +90,27 @@ class PerceptionChain:
         local: list[LocalDetection] = []
         if nav is not None and (camera or lidar or radar):
             fused = fuse(camera, lidar, radar, self.fusion)
-            try:
-                local = to_local(fused, nav, self.fusion)
-            except FusionError:  # the solution is too old for the frames (an INS dropout)
-                self.placement_failures += 1
+            if not history:
+                try:
+                    local = to_local(fused, nav, self.fusion)
+                except FusionError:  # the solution is too old for the frames (a dropout)
+                    self.placement_failures += 1
+            else:
+                local = self._place_at_their_times(fused, history)
         self.last_local = local
         return self.tracker.update(local, t_s)
+
+    def _place_at_their_times(self, fused: Sequence[Detection],
+                              history: Sequence[NavState]) -> list[LocalDetection]:
+        by_time: dict[float, list[Detection]] = {}
+        for det in fused:
+            by_time.setdefault(det.t_s, []).append(det)
+        local: list[LocalDetection] = []
+        failed = False
+        for frame_t, group in by_time.items():
+            try:
+                local += to_local(group, interpolate_nav(history, frame_t), self.fusion)
+            except FusionError:  # no solution near this frame's time
+                failed = True
+        self.placement_failures += failed
+        return local

@@ -113,3 +113,30 @@ def test_the_chain_is_the_sequence_fuse_to_local_update() -> None:
             local = []
         assert got == tracker.update(local, t)
     assert 0 < chain.placement_failures < 200
+
+
+def turning_nav(t: float) -> NavState:
+    """The boat at (100, 50) turning to starboard at 20 deg/s, heading east at t = 0."""
+    rate = math.radians(20.0)
+    return NavState(t_s=t, x_m=100.0, y_m=50.0, heading_rad=math.pi / 2 + rate * t,
+                    yaw_rate_rps=rate)
+
+
+def test_a_late_frame_is_placed_with_the_solution_of_its_own_time() -> None:
+    """A lidar frame taken at t = 0 reaches the chain at t = 0.4 s, the boat having turned
+    8 deg: placed with the solution of its time it lands on the ball; with the newest
+    it lands 1.4 m off. A frame outside the history's reach loses only its own."""
+    history = tuple(turning_nav(0.1 * k) for k in range(5))  # 0 .. 0.4 s
+    late = [seen("lidar", 0.0)]
+    chain = PerceptionChain()
+    chain.update([], late, [], history[-1], 0.4, history)
+    (placed,) = chain.last_local
+    assert math.hypot(placed.x_m - BALL_LOCAL[0], placed.y_m - BALL_LOCAL[1]) < 1e-6
+    newest = PerceptionChain()
+    newest.update([], late, [], history[-1], 0.4)
+    (off,) = newest.last_local
+    assert math.hypot(off.x_m - BALL_LOCAL[0], off.y_m - BALL_LOCAL[1]) > 1.2
+    # a radar frame 5 s old cannot be placed; the lidar frame of the same call still is
+    mixed = PerceptionChain()
+    mixed.update([], late, [seen("radar", -5.0, dx=15.0, sigma=1.0)], history[-1], 0.4, history)
+    assert len(mixed.last_local) == 1 and mixed.placement_failures == 1
