@@ -22,14 +22,16 @@ from __future__ import annotations
 
 import functools
 import logging
+import math
 import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
+from missionkit.guidance.angles import wrap_pi
 from missionkit.guidance.state import NavState
 from missionkit.perception.types import Detection, TrackedObject
 
@@ -113,6 +115,7 @@ class PerceptionService:
         self._lock = threading.Lock()
         self._slots = {name: _Slot([], 0.0) for name in ("camera", "lidar", "radar")}
         self._history: deque[NavState] = deque()
+        self._history_lock = threading.Lock()  # appended by the step, read by pipelines
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
         self._radar_counts = {"frames": 0, "errors": 0}
@@ -161,7 +164,7 @@ class PerceptionService:
         for name, stream in (("camera", self.camera), ("lidar", self.lidar)):
             if stream is None:
                 continue
-            proc = PipelineProcess(name, stream, self.config, self.base_dir, self.nav,
+            proc = PipelineProcess(name, stream, self.config, self.base_dir, self.nav_at,
                                    self.clock, functools.partial(self._hand_over, name))
             self.processes[name] = proc
             try:
@@ -226,7 +229,7 @@ class PerceptionService:
                 continue
             t_s, payload, last_seq = item
             try:
-                detections = radar_detections(payload, nav=self.nav())
+                detections = radar_detections(payload, nav=self.nav_at(t_s))
             except Exception:
                 self._radar_counts["errors"] += 1
                 _LOG.exception("radar pipeline failed on one frame")
@@ -251,12 +254,38 @@ class PerceptionService:
             fresh = {name: slot.detections for name, slot in self._slots.items() if slot.fresh}
             for slot in self._slots.values():
                 slot.fresh = False
-        history = self._history
-        if history and nav.t_s < history[-1].t_s:  # a clock step back: start again
-            history.clear()
-        if not history or nav.t_s > history[-1].t_s:
-            history.append(nav)
-        while history and history[0].t_s < nav.t_s - NAV_HISTORY_S:
-            history.popleft()
+        with self._history_lock:
+            history = self._history
+            if history and nav.t_s < history[-1].t_s:  # a clock step back: start again
+                history.clear()
+            if not history or nav.t_s > history[-1].t_s:
+                history.append(nav)
+            while history and history[0].t_s < nav.t_s - NAV_HISTORY_S:
+                history.popleft()
+            samples = tuple(history)
         return self.chain.update(fresh.get("camera", []), fresh.get("lidar", []),
-                                 fresh.get("radar", []), nav, nav.t_s, tuple(history))
+                                 fresh.get("radar", []), nav, nav.t_s, samples)
+
+    def nav_at(self, t_s: float) -> NavState | None:
+        """The navigation state at run-clock time ``t_s``, for a pipeline levelling a
+        frame taken then: interpolated between the states of the last
+        :data:`NAV_HISTORY_S` seconds (the nearest end one outside them), or the newest
+        state before the control step has kept any. An INS that gives no yaw rate
+        (``$GPFPD``: every state's rate is 0) gets the rate of its heading change between
+        the two states around ``t_s``, for the lidar's de-skew.
+        """
+        from missionkit.perception.fusion import interpolate_nav
+
+        with self._history_lock:
+            samples = tuple(self._history)
+        if not samples or not math.isfinite(t_s):
+            return self.nav()
+        nav = interpolate_nav(samples, t_s)
+        if len(samples) >= 2 and nav.yaw_rate_rps == 0.0:
+            k = next((i for i in range(1, len(samples)) if samples[i].t_s >= t_s),
+                     len(samples) - 1)
+            a, b = samples[k - 1], samples[k]
+            span = b.t_s - a.t_s
+            if a.yaw_rate_rps == b.yaw_rate_rps == 0.0 and span > 0.0:
+                nav = replace(nav, yaw_rate_rps=wrap_pi(b.heading_rad - a.heading_rad) / span)
+        return nav

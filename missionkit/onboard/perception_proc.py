@@ -11,15 +11,17 @@ over a :func:`multiprocessing.Pipe`. Frames never cross the process boundary, on
 detections and their frame's time.
 
 The pipelines need the boat's attitude (and, for the lidar's de-skew, its yaw rate
-and velocity) as of when they process a frame: before each frame the child asks the
-parent, whose :class:`PipelineProcess` answers from the same ``nav`` callable the
-in-thread pipelines read, so the results are those of the pipelines run in threads.
+and velocity) as of the frame's own time: before each frame the child asks the parent
+with the frame's time, and :class:`PipelineProcess` answers from its ``nav_at``
+callable (the runtime's navigation states of the last seconds, interpolated at that
+time). A frame processed late - a busy core, a scan that waited - is still levelled
+with the attitude the boat had when it was taken.
 
 The parent's side, :class:`PipelineProcess`, has one supervising thread that blocks
 on the pipe and the child's sentinel: it answers the child's questions, keeps the
 newest detections (handed to a callback), counts frames and failed frames, and when
 the child dies, logs it, counts it and starts a new one after a back-off. Messages
-child -> parent: ``("ready", port)``, ``("failed", text, exception)``, ``("nav?",)``,
+child -> parent: ``("ready", port)``, ``("failed", text, exception)``, ``("nav?", t_s)``,
 ``("det", t_s, detections, frames, errors)``, ``("error", t_s, text, frames,
 errors)``; parent -> child: ``("nav", values | None)``, ``("stop",)``.
 """
@@ -147,8 +149,8 @@ class _Stopped(Exception):
     """The parent said stop, or is gone."""
 
 
-def _ask_nav(conn: Any) -> NavValues:
-    conn.send(("nav?",))
+def _ask_nav(conn: Any, t_s: float) -> NavValues:
+    conn.send(("nav?", t_s))
     deadline = time.monotonic() + NAV_WAIT_S
     while True:
         left = deadline - time.monotonic()
@@ -197,7 +199,7 @@ def child_main(name: str, open_stream: Callable[[], Any], config: Any, base_dir:
             if item is None or item[2] == last_seq:
                 continue
             t_s, payload, last_seq = item
-            nav = _ask_nav(conn)
+            nav = _ask_nav(conn, t_s)
             try:
                 detections = process(payload, t_s, nav)
             except Exception:
@@ -224,7 +226,8 @@ class PipelineProcess:
             started in this process).
         config: The vessel's perception settings.
         base_dir: Folder relative paths in them start from.
-        nav: The newest navigation state (asked before each frame).
+        nav_at: The navigation state at a run-clock time (asked before each frame with
+            the frame's time), or None when there is none.
         clock: The parent's run clock; frame times are given on it.
         on_detections: Called on the supervising thread with (detections, frame time).
 
@@ -236,10 +239,10 @@ class PipelineProcess:
     """
 
     def __init__(self, name: str, stream: Any, config: Any, base_dir: Path,
-                 nav: Callable[[], NavState | None], clock: Callable[[], float],
+                 nav_at: Callable[[float], NavState | None], clock: Callable[[], float],
                  on_detections: Callable[[list[Detection], float], None]) -> None:
         self.name, self.stream, self.config, self.base_dir = name, stream, config, base_dir
-        self.nav, self.clock, self.on_detections = nav, clock, on_detections
+        self.nav_at, self.clock, self.on_detections = nav_at, clock, on_detections
         self.open_stream, self._retimed = child_stream(stream)
         self.frames = self.errors = self.deaths = 0
         self.last_frame_t_s: float | None = None
@@ -352,7 +355,7 @@ class PipelineProcess:
                 return "pipe closed"
             kind = msg[0]
             if kind == "nav?":
-                self._send(("nav", nav_values(self.nav())))
+                self._send(("nav", nav_values(self.nav_at(self._time(msg[1])))))
             elif kind == "det":
                 self._detections(msg[1], msg[2], msg[3], msg[4])
             elif kind == "error":

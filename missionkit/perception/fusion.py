@@ -408,6 +408,11 @@ def interpolate_nav(samples: Sequence[NavState], t_s: float) -> NavState:
         heading_rad=wrap_pi(a.heading_rad + f * wrap_pi(b.heading_rad - a.heading_rad)),
         course_rad=wrap_pi(a.course_rad + f * wrap_pi(b.course_rad - a.course_rad)),
         sog_mps=a.sog_mps + f * (b.sog_mps - a.sog_mps),
+        yaw_rate_rps=a.yaw_rate_rps + f * (b.yaw_rate_rps - a.yaw_rate_rps),
+        roll_rad=a.roll_rad + f * (b.roll_rad - a.roll_rad),
+        pitch_rad=a.pitch_rad + f * (b.pitch_rad - a.pitch_rad),
+        u_mps=a.u_mps + f * (b.u_mps - a.u_mps),
+        v_mps=a.v_mps + f * (b.v_mps - a.v_mps),
     )
 
 

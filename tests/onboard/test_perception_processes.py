@@ -139,6 +139,35 @@ def test_detections_from_the_processes_are_those_of_the_pipelines_in_this_proces
     assert tracks and not any(slot.fresh for slot in service._slots.values())
 
 
+def test_each_frame_is_levelled_with_the_attitude_of_its_own_time() -> None:
+    # the control step kept states from 99.9 s to 100.3 s, rolling from 0 to 0.06 rad;
+    # the scans were taken at 100.0 s and 100.1 s and are processed later than that
+    states = [NavState(t_s=99.9 + 0.1 * k, x_m=0.0, y_m=0.0, heading_rad=0.01 * k,
+                       roll_rad=0.015 * k, pitch_rad=-0.01, u_mps=1.0) for k in range(5)]
+    service = PerceptionService(VESSEL, lidar=Replay(lidar_scans()), nav=lambda: states[-1])
+    for state in states:
+        service.tracks(state)
+    got = collect(service)
+    service.start()
+    try:
+        assert wait_until(lambda: len(got) >= 2, 60.0), (got, service.errors)
+    finally:
+        service.stop()
+    config, _ = load_perception(VESSEL)
+    pipeline = LidarPipeline(config.lidar)
+    want = []
+    for k, scan in enumerate(lidar_scans()):
+        at = service.nav_at(100.0 + 0.1 * k)
+        assert at is not None
+        # the attitude between the states around the scan, not the newest state's
+        assert at.roll_rad == pytest.approx(0.015 * (k + 1))
+        # $GPFPD gives no yaw rate: the heading change of the states around it does
+        assert at.yaw_rate_rps == pytest.approx(0.1)
+        want.append(pipeline.process(scan.points_xyz, 100.0 + 0.1 * k, at.roll_rad,
+                                     at.pitch_rad, at.yaw_rate_rps, at.u_mps, at.v_mps))
+    assert [dets for _, dets, _ in sorted(got, key=lambda g: g[2])] == want
+
+
 def test_a_frame_that_makes_the_pipeline_raise_is_logged_and_counted(caplog: Any) -> None:
     frames = camera_frames()
     bad = frames[0][:, :, 0]  # one channel: the detector refuses it
