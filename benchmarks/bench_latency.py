@@ -45,9 +45,10 @@ With --streams the same `missionkit run` also reads a 1280x720 10 fps camera ove
 RTSP (GStreamer's RTSP server, tests/links/rtsp_server.py, run with Debian's
 /usr/bin/python3) and VLP-16 lidar packets over UDP (a sender process replaying
 rendered revolutions at 10 Hz), and runs the camera and lidar pipelines on them. The
-two stand-ins run at nice 10 (--sensor-nice): on the boat the camera encodes and the
-lidar sends on their own hardware, here they share the two cores with the system
-under test; the RTSP server's H.264 encoding alone takes a good part of a core.
+two stand-ins run under SCHED_IDLE (`chrt --idle`; --sensor-nice N runs them at nice N
+instead): on the boat the camera encodes and the lidar sends on their own hardware,
+here they share the two cores with the system under test; the RTSP server's encoding
+alone takes a good part of a core.
 """
 
 from __future__ import annotations
@@ -202,9 +203,10 @@ class Frames:
         self.client.loop_stop()
 
 
-def measure_floor(port: int, rate: float, count: int, frames: Frames) -> list[float]:
+def measure_floor(port: int, rate: float, count: int,
+                  frames: Frames) -> list[tuple[float, float]]:
     """The bare paho -> mosquitto -> paho latencies (ms) of ``count`` frames (after
-    a 2 s warm-up)."""
+    a 2 s warm-up), each with its send time (s after the first frame)."""
     warmup = int(2 * rate)
     subprocess.run([sys.executable, "-c", FLOOR_PUBLISHER, str(port), str(rate),
                     str(warmup + count)], check=True, timeout=count / rate + 60)
@@ -212,7 +214,7 @@ def measure_floor(port: int, rate: float, count: int, frames: Frames) -> list[fl
     for t, payload in frames.arrivals["/Floor"]:
         sent, seq = struct.unpack("<dI", payload)
         if seq >= warmup:
-            out.append((t - sent) * 1000.0)
+            out.append(((t - sent) * 1000.0, seq / rate))
     if len(out) != count:
         print(f"floor: {count - len(out)} of {count} frames lost")
     return out
@@ -283,9 +285,9 @@ def main() -> int:
     parser.add_argument("--floor-count", type=int, default=None,
                         help="frames of the bare broker round trip (default: --count)")
     parser.add_argument("--streams", action="store_true", help="camera and lidar streams too")
-    parser.add_argument("--sensor-nice", type=int, default=10,
-                        help="niceness of the camera and lidar stand-ins (0: as before "
-                             "2026-12-22)")
+    parser.add_argument("--sensor-nice", type=int, default=None,
+                        help="run the camera and lidar stand-ins at this niceness "
+                             "(default: SCHED_IDLE, as other hardware would be)")
     parser.add_argument("--worst", type=int, default=0,
                         help="also list the N slowest commands with their send time")
     args = parser.parse_args()
@@ -313,7 +315,8 @@ def measure(args: argparse.Namespace, tmp: Path, broker: Any,
     sensors = ""
     if args.streams:
         rtsp_port, lidar_port = free_port(socket.SOCK_STREAM), free_port(socket.SOCK_DGRAM)
-        nice = ["nice", "-n", str(args.sensor_nice)]
+        nice = (["chrt", "--idle", "0"] if args.sensor_nice is None
+                else ["nice", "-n", str(args.sensor_nice)])
         helpers.append(subprocess.Popen(
             [*nice, "/usr/bin/python3", str(ROOT / "tests/links/rtsp_server.py"), "--port",
              str(rtsp_port), "--width", "1280", "--height", "720", "--fps", "10",
@@ -391,7 +394,7 @@ def measure(args: argparse.Namespace, tmp: Path, broker: Any,
     print(f"per command (its own fix): {percentiles(lat['command'])}")
     print(f"per sentence (first command from it or a newer fix): "
           f"{percentiles(lat['sentence'])}")
-    print(f"broker floor:        {percentiles(floor)}  (paho -> mosquitto -> paho, "
+    print(f"broker floor:        {percentiles([v for v, _ in floor])}  (paho -> mosquitto -> paho, "
           f"another process, same rate)")
     print(f"inside the runtime:  {percentiles(lat['inside'])}  (fix received -> publish "
           "returned, runtime clock)")
@@ -399,6 +402,8 @@ def measure(args: argparse.Namespace, tmp: Path, broker: Any,
         slow = sorted(zip(lat["command"], lat["when"], strict=True), reverse=True)
         print("slowest: " + ", ".join(f"{v:.1f} ms at {w:.3f} s" for v, w in
                                       slow[: args.worst]))
+        print("slowest of the floor: " + ", ".join(
+            f"{v:.1f} ms at {w:.3f} s" for v, w in sorted(floor, reverse=True)[: args.worst]))
     arrivals = [t for t, _ in ctrl]  # the old pairing, for comparison with older figures
     old = []
     for s in sorted(sent.values()):

@@ -41,6 +41,9 @@ from missionkit.links.mqtt_frames import (
 __all__ = ["CommandResult", "MqttLink", "MqttLinkConfig", "MqttLinkError", "MqttLinkStatus"]
 
 _LOG = logging.getLogger(__name__)
+#: Longest wait of a publishing thread for paho's network thread to write a QoS 0 frame
+#: (it is written within about 0.1 ms; the bound is for a thread that never gets the CPU).
+SEND_WAIT_S = 0.002
 
 
 class MqttLink:
@@ -232,6 +235,11 @@ class MqttLink:
         if info.rc != mqtt.MQTT_ERR_SUCCESS:
             self._count("not_connected")
             return CommandResult.NOT_CONNECTED
+        if self.config.qos == 0:
+            # paho's network thread writes the frame: wait (releasing the GIL) until it
+            # has, so it leaves now rather than after the rest of the caller's step
+            with contextlib.suppress(RuntimeError, ValueError):
+                info.wait_for_publish(SEND_WAIT_S)
         self._count("sent")
         self._tap("out", topic, payload)
         return CommandResult.SENT

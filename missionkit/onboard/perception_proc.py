@@ -57,10 +57,25 @@ NavValues = tuple[float, float, float, float, float] | None
 NAV_WAIT_S = 0.5
 #: Back-off before a dead child is started again: first, growth, longest.
 RESTART_S = (1.0, 2.0, 10.0)
-#: Niceness added to a pipeline process: when the cores are busy, the control step's
-#: process gets the CPU first and perception takes what is left (it keeps the newest
-#: frame only, so it falls behind by dropping frames, never by queueing them).
+#: Niceness added to a pipeline process where SCHED_IDLE cannot be had: when the cores
+#: are busy, the control step's process gets the CPU first and perception takes what is
+#: left (it keeps the newest frame only, so it falls behind by dropping frames, never by
+#: queueing them).
 PIPELINE_NICE = 10
+
+
+def lower_priority() -> str:
+    """Put this process below the control step: Linux's SCHED_IDLE (it runs only on a
+    core nothing else wants, and a waking control thread takes the core at once; at nice
+    10 alone a waking step waited up to 3.6 ms behind a pipeline's time slice on two
+    busy cores), else nice +10. Returns which it got."""
+    with contextlib.suppress(OSError):
+        os.nice(PIPELINE_NICE)
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    except (OSError, AttributeError):  # not Linux, or not allowed
+        return f"nice {PIPELINE_NICE}"
+    return "SCHED_IDLE"
 
 
 def nav_values(nav: NavState | None) -> NavValues:
@@ -179,8 +194,7 @@ def child_main(name: str, open_stream: Callable[[], Any], config: Any, base_dir:
                conn: Any) -> None:
     """The child process: open the stream, then each new frame -> detections -> parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's; it stops us
-    with contextlib.suppress(OSError):
-        os.nice(PIPELINE_NICE)
+    lower_priority()
     try:
         stream = open_stream()
         stream.start()

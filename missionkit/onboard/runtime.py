@@ -110,6 +110,10 @@ class OnboardRuntime:
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._commands: deque[GcsCommand] = deque(maxlen=32)
+        #: What the INS thread hands the log (raw bytes, solutions): written by the
+        #: control thread after its command is out, so a fix reaches the step without
+        #: waiting for the log's encoding.
+        self._to_log: deque[tuple[str, float, Any]] = deque()
         self._lock = threading.Lock()
         self._last_t: float | None = None
         self._failsafe = ""
@@ -213,6 +217,7 @@ class OnboardRuntime:
         self.mqtt.stop(send_stop=True)
         if self.liveview is not None:
             self.liveview.stop()
+        self._write_pending()
         if self.log is not None:
             self.log.close(self.engine, self.control.tuning.victory_radius_m)
 
@@ -224,9 +229,10 @@ class OnboardRuntime:
             return
         with self._lock:
             self._nav, self._fix, self._nav_rx_s = nav, fix, self.clock()
+            rx = self._nav_rx_s
         self._wake.set()
         if self.log is not None:
-            self.log.nav(self._nav_rx_s - self.t0, nav)
+            self._to_log.append(("nav", rx - self.t0, nav))
 
     def _traffic(self, link: str) -> Callable[[str, str, bytes], None] | None:
         log = self.log
@@ -234,13 +240,31 @@ class OnboardRuntime:
             return None
 
         def tap(direction: str, name: str, payload: bytes) -> None:
-            log.traffic(self.clock() - self.t0, link, direction, name, payload)
+            # written after the step, as the INS's bytes: not between a command's
+            # publish and its return
+            self._to_log.append(("traffic", self.clock() - self.t0,
+                                 (link, direction, name, payload)))
 
         return tap
 
     def _on_raw(self, t_s: float, chunk: bytes) -> None:
         if self.log is not None:  # the raw INS stream, enough to replay the run
-            self.log.write(t_s - self.t0, "nmea_raw", data=chunk.decode("latin-1"))
+            self._to_log.append(("nmea_raw", t_s - self.t0, chunk))
+
+    def _write_pending(self) -> None:
+        """Log what the links' threads handed over - the INS's bytes and solutions, the
+        MQTT and MAVLink traffic - on the control thread, after the step."""
+        log, pending = self.log, self._to_log
+        if log is None:
+            return
+        while pending:
+            kind, t_s, item = pending.popleft()
+            if kind == "nav":
+                log.nav(t_s, item)
+            elif kind == "traffic":
+                log.traffic(t_s, *item)
+            else:
+                log.write(t_s, kind, data=item.decode("latin-1"))
 
     def _on_command(self, cmd: GcsCommand) -> bool:
         if cmd.name == "start" and not self.armed:
@@ -298,6 +322,7 @@ class OnboardRuntime:
                 _LOG.exception("control step failed")
                 self._send(self.control.zero)
                 self._say(f"control fault: {type(exc).__name__}: {exc}", "critical")
+            self._write_pending()
 
     # -- link health ------------------------------------------------------------------
 

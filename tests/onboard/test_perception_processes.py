@@ -214,7 +214,8 @@ def test_stop_kills_a_process_that_does_not_stop_within_the_bound() -> None:
     assert proc.alive
     # perception yields the CPU to the control step's process when the cores are busy
     assert proc.pid is not None and wait_until(
-        lambda: os.getpriority(os.PRIO_PROCESS, proc.pid) == os.nice(0) + PIPELINE_NICE, 10.0)
+        lambda: os.sched_getscheduler(proc.pid) == os.SCHED_IDLE, 10.0)
+    assert os.getpriority(os.PRIO_PROCESS, proc.pid) == os.nice(0) + PIPELINE_NICE
     started = time.monotonic()
     service.stop(timeout_s=1.0)
     took = time.monotonic() - started
