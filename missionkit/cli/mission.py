@@ -152,6 +152,11 @@ def cmd_schema(args: argparse.Namespace) -> int:
 def cmd_plugins(args: argparse.Namespace) -> int:
     from missionkit.mission.describe import declares_line, describe_plugin
 
+    if args.check is not None:
+        return _check_plugins(args)
+    if args.params is not None:
+        print("missionkit plugins: --params goes with --check NAME", file=sys.stderr)
+        return 2
     specs, errors = _registry().load_all()
     if args.builtin:
         specs = [s for s in specs if s.params.__module__.startswith("missionkit_plugins")]
@@ -176,6 +181,58 @@ def cmd_plugins(args: argparse.Namespace) -> int:
         for message in errors:
             print(f"error: {message}")
     return 1 if errors else 0
+
+
+def _check_plugins(args: argparse.Namespace) -> int:
+    """`plugins --check [NAME...]`: the plugin contract on each, a report per plugin."""
+    import yaml
+
+    from missionkit.mission.diagnostics import did_you_mean
+    from missionkit.testing.contract import ClauseResult, ContractReport, run_plugin_contract
+
+    registry = _registry()
+    names = args.check or registry.names()
+    unknown = [n for n in names if n not in registry.names()]
+    for name in unknown:
+        hint = did_you_mean(name, registry.names()) or "see `missionkit plugins`"
+        print(f"missionkit plugins: no plugin named `{name}` ({hint})", file=sys.stderr)
+    if unknown:
+        return 2
+    params = None
+    if args.params is not None:
+        if len(names) != 1:
+            print("missionkit plugins: --params needs exactly one --check NAME", file=sys.stderr)
+            return 2
+        try:
+            params = yaml.safe_load(args.params)
+        except yaml.YAMLError as exc:
+            print(f"missionkit plugins: --params is not YAML: {exc}", file=sys.stderr)
+            return 2
+        if not isinstance(params, dict):
+            print("missionkit plugins: --params is a mapping, as in a mission's action "
+                  "(`{spacing: 10 m}`)", file=sys.stderr)
+            return 2
+    if args.builtin:
+        names = [n for n in names if (s := registry.get(n)) is None
+                 or s.params.__module__.startswith("missionkit_plugins")]
+    reports = []
+    for name in names:
+        spec = registry.get(name)
+        if spec is None:
+            reason = registry.load_error(name) or f"plugin `{name}` failed to load"
+            reports.append(ContractReport(name, [ClauseResult("the plugin loads", False,
+                                                              reason)]))
+        else:
+            reports.append(run_plugin_contract(spec, params))
+    if args.format == "json":
+        print(json.dumps({"reports": [r.as_dict() for r in reports]}, indent=2))
+    else:
+        print("\n\n".join(r.text() for r in reports))
+        if len(reports) > 1:
+            broken = [r.plugin for r in reports if not r.ok]
+            print(f"\n{len(reports) - len(broken)} of {len(reports)} plugins keep the contract"
+                  + (f"; broken: {', '.join(broken)}" if broken else ""))
+    return 0 if all(r.ok for r in reports) else 1
 
 
 def cmd_vocabulary(args: argparse.Namespace) -> int:
@@ -225,6 +282,12 @@ def register(sub: Any) -> None:
     p.add_argument("--format", choices=("text", "json", "markdown"), default="text")
     p.add_argument("--builtin", action="store_true",
                    help="only the plugins that come with missionkit (missionkit_plugins)")
+    p.add_argument("--check", nargs="*", metavar="NAME", default=None,
+                   help="run the plugin contract on these plugins (none named: on every one); "
+                   "a report per clause, exit 1 when a plugin breaks it")
+    p.add_argument("--params", metavar="YAML", default=None,
+                   help="with --check NAME: the params to build it with, as in a mission "
+                   "(default: example params from its params model)")
     p.set_defaults(func=cmd_plugins)
 
     p = sub.add_parser("vocabulary", help="list trigger names, functions, units and events")
