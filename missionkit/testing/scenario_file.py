@@ -27,8 +27,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from missionkit.mission.diagnostics import Diagnostic, Report
+from missionkit.mission.diagnostics import Diagnostic, Report, closest, did_you_mean
 from missionkit.mission.loader import SourceMap, parse_yaml, read_text
+from missionkit.mission.model import Mission, plugin_leaves
 from missionkit.mission.structure import validate_model
 from missionkit.mission.types import Angle, Colour, Duration, Length
 
@@ -122,6 +123,7 @@ class ScenarioFile:
     scenario: Scenario
     expect: ExpectSpec
     description: str = ""
+    positions: SourceMap = field(default_factory=SourceMap)
 
 
 @dataclass
@@ -164,7 +166,56 @@ def read_scenario(path: Path) -> tuple[ScenarioFile | None, list[Diagnostic], li
         seed=spec.seed,
         faults=tuple((f.at, f.plugin) for f in spec.faults),
     )
-    return ScenarioFile(path, mission, scenario, spec.expect, spec.description), [], smap.lines
+    return ScenarioFile(path, mission, scenario, spec.expect, spec.description, smap), [], (
+        smap.lines
+    )
+
+
+def check_names(sf: ScenarioFile, mission: Mission) -> list[Diagnostic]:
+    """What the scenario names that its mission (or itself) does not have.
+
+    A state in ``expect`` must be one of the mission's leaf states (a run enters
+    leaves; a parent state is never in the trace), a fault's plugin one the
+    mission uses, a clearance's object one of the scenario's. Each finding has the
+    position of the name in the scenario file.
+    """
+    report = Report(str(sf.path))
+    smap = sf.positions
+    states = mission.states
+    leaves = [n for n, st in states.items() if not st.children]
+    named: list[tuple[tuple[str | int, ...], str]] = []
+    e = sf.expect
+    named += [(("expect", "sequence", i), n) for i, n in enumerate(e.sequence or [])]
+    named += [(("expect", "visits", i), n) for i, n in enumerate(e.visits)]
+    named += [(("expect", "not_visited", i), n) for i, n in enumerate(e.not_visited)]
+    if e.final_state is not None:
+        named.append((("expect", "final_state"), e.final_state))
+    where = f"mission `{mission.name}` ({sf.mission.name})"
+    for key, name in named:
+        pos = smap.value(key)
+        if name in states and states[name].children:
+            report.error(pos, "unknown-state",
+                         f"`{name}` in {key[1]} is a parent state of {where}; a run enters "
+                         "its leaf states only",
+                         "one of " + ", ".join(f"`{c}`" for c in states[name].children))
+        elif name not in states:
+            report.error(pos, "unknown-state", f"no state named `{name}` in {where}",
+                         did_you_mean(name, leaves) or "states: " + ", ".join(leaves))
+    used = sorted({leaf.plugin for st in states.values()
+                   for a in (st.action, st.on_enter, st.on_exit) for leaf in plugin_leaves(a)})
+    for i, (_, plugin) in enumerate(sf.scenario.faults):
+        if plugin not in used:
+            hint = did_you_mean(plugin, used) if closest(plugin, used) else (
+                "plugins it uses: " + ", ".join(used))
+            report.error(smap.value(("faults", i, "plugin")), "unknown-plugin",
+                         f"{where} uses no plugin `{plugin}`; the fault would never happen", hint)
+    ids = [o.id for o in sf.scenario.objects]
+    for i, c in enumerate(e.clearance):
+        if c.object not in ids:
+            report.error(smap.value(("expect", "clearance", i, "object")), "bad-value",
+                         f"clearance: the scenario has no object {c.object}",
+                         "objects: " + (", ".join(map(str, ids)) or "none"))
+    return report.sorted()
 
 
 def judge(expect: ExpectSpec, trace: Trace, objects: tuple[ScriptedObject, ...]) -> list[str]:
@@ -205,15 +256,20 @@ def judge(expect: ExpectSpec, trace: Trace, objects: tuple[ScriptedObject, ...])
 
 def run_scenario_file(path: Path) -> tuple[Outcome, list[Diagnostic], list[str]]:
     """Read, run and judge one scenario file."""
-    from .runner import ScenarioError, run_mission
+    from .runner import ScenarioError, load, run_mission
 
     sf, diags, lines = read_scenario(path)
     if sf is None:
         return Outcome(path, False, ["the scenario file has errors"]), diags, lines
     try:
-        trace = run_mission(sf.mission, sf.scenario)
+        mission = load(sf.mission)
     except ScenarioError as exc:
         return Outcome(path, False, [f"the mission does not validate:\n{exc}"]), [], lines
+    diags = check_names(sf, mission)
+    if diags:
+        return Outcome(path, False, ["the scenario names what its mission does not have"]), (
+            diags), lines
+    trace = run_mission(mission, sf.scenario)
     fails = judge(sf.expect, trace, sf.scenario.objects)
     return Outcome(path, not fails, fails, trace), [], lines
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from missionkit.mission.diagnostics import format_text
 from missionkit.testing.scenario_file import read_scenario, run_scenario_file
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -70,3 +71,60 @@ def test_cli_runs_a_folder_and_exits_by_the_verdict(tmp_path: Path) -> None:
     assert out.returncode == 1
     assert "bad.yaml:1:10: error [io-error]" in out.stdout
     assert "Traceback" not in out.stdout + out.stderr
+
+
+def test_names_the_mission_does_not_have_are_flagged_where_they_stand(tmp_path: Path) -> None:
+    path = tmp_path / "names.yaml"
+    path.write_text(
+        f"mission: {ROOT / 'missions' / 'task3_rescue.yaml'}\n"
+        "faults: [{at: 10 s, plugin: orbitt}]\n"
+        "objects:\n"
+        "  - {id: 1, colour: yellow, x: 60, y: -19}\n"
+        "expect:\n"
+        "  sequence: [S0, S1, SS2, S3]\n"
+        "  visits: [s4, rescue]\n"
+        "  final_state: finished\n"
+        "  clearance: [{object: 2, at_least: 2 m}]\n"
+    )
+    outcome, diags, lines = run_scenario_file(path)
+    assert not outcome.passed and outcome.trace is None
+    where = "mission `task3_rescue` (task3_rescue.yaml)"
+    assert format_text(diags, {str(path): lines}).replace(str(path), "names.yaml") == "\n".join([
+        f"names.yaml:2:29: error [unknown-plugin] {where} uses no plugin `orbitt`; the fault "
+        "would never happen (did you mean `orbit`?)",
+        "    faults: [{at: 10 s, plugin: orbitt}]",
+        "                                ^",
+        f"names.yaml:6:22: error [unknown-state] no state named `SS2` in {where} "
+        "(did you mean `S2`?)",
+        "      sequence: [S0, S1, SS2, S3]",
+        "                         ^",
+        f"names.yaml:7:12: error [unknown-state] no state named `s4` in {where} "
+        "(did you mean `S4`?)",
+        "      visits: [s4, rescue]",
+        "               ^",
+        f"names.yaml:7:16: error [unknown-state] `rescue` in visits is a parent state of "
+        f"{where}; a run enters its leaf states only (one of `S1`, `S2`, `S3`, `S4`)",
+        "      visits: [s4, rescue]",
+        "                   ^",
+        f"names.yaml:8:16: error [unknown-state] no state named `finished` in {where} "
+        "(states: S0, S1, S2, S3, S4)",
+        "      final_state: finished",
+        "                   ^",
+        "names.yaml:9:24: error [bad-value] clearance: the scenario has no object 2 (objects: 1)",
+        "      clearance: [{object: 2, at_least: 2 m}]",
+        "                           ^",
+    ])
+
+
+def test_cli_reports_a_misspelled_state_and_fails(tmp_path: Path) -> None:
+    text = (ROOT / "scenarios" / "task3_one_ball_left.yaml").read_text()
+    assert "S4" in text
+    path = tmp_path / "typo.yaml"
+    path.write_text(text.replace("../missions/", str(ROOT / "missions") + "/")
+                    .replace("S4", "S_4", 1))
+    out = subprocess.run([sys.executable, "-m", "missionkit", "test", str(path)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 1
+    assert "error [unknown-state] no state named `S_4`" in out.stdout
+    assert "(did you mean `S4`?)" in out.stdout
+    assert "FAIL  " + str(path) in out.stdout and "0 passed, 1 failed" in out.stdout
