@@ -5,7 +5,8 @@
         summary.json      pass rate, errors, median / P95 / worst of every numeric figure
         distributions.png histograms of the numeric figures
         worst.png         maps of the worst trials: the run report's trajectory
-                          (:func:`missionkit.reports.trajectory.draw_trajectory`), small
+                          (:func:`missionkit.reports.trajectory.draw_trajectory`), small,
+                          with the mission's keep-clear zones
         report.html       all of it on one self-contained page (images embedded; the
                           table of every trial scrolls in its own box)
 
@@ -189,12 +190,20 @@ def _distributions_figure(result: CampaignResult, stats: dict[str, dict[str, flo
     return fig
 
 
-def trial_run(result: CampaignResult, trial: TrialResult) -> RunFolder:
+def trial_run(result: CampaignResult, trial: TrialResult,
+              keep_clear: list[dict[str, Any]] | None = None) -> RunFolder:
     """A trial as run data for the reports' figures: its thinned track, balls, paths.
 
     The state of each track sample comes from the trial's state changes, so the map is
     coloured by state as a run report's is.
+
+    Args:
+        result: The campaign.
+        trial: One of its trials.
+        keep_clear: The mission's keep-clear rules as ``scene.json`` lists them (default:
+            read from the campaign's mission file).
     """
+    from missionkit.simrun.folder import keep_clear_rules
     from missionkit.simrun.run import CONTROL_DT_S
 
     track = np.array(trial.track_m, dtype=float).reshape(-1, 2)
@@ -207,6 +216,7 @@ def trial_run(result: CampaignResult, trial: TrialResult) -> RunFolder:
         "objects": [{"id": ident, "colour": colour, "x_m": x, "y_m": y, "size_m": size,
                      "role": role} for ident, colour, x, y, size, role in trial.objects],
         "paths": [{"waypoints_m": [list(p) for p in path]} for path in trial.paths],
+        "keep_clear": keep_clear_rules(result.mission) if keep_clear is None else keep_clear,
     }
     return RunFolder(columns={"t_s": t_s, "true_x_m": track[:, 0], "true_y_m": track[:, 1]},
                      text={"state": states_at(t_s, transitions)}, summary=summary, scene=scene)
@@ -225,7 +235,10 @@ def _worst_figure(result: CampaignResult) -> Figure:
     fig = Figure(figsize=(6.0 * ncol, 6.4 * nrow + 0.8), layout="constrained")
     axes = fig.subplots(nrow, ncol, squeeze=False)
     legend: dict[str, Any] = {}
-    runs = [trial_run(result, t) for t in worst]
+    from missionkit.simrun.folder import keep_clear_rules
+
+    keep_clear = keep_clear_rules(result.mission)  # the mission is read once, not per panel
+    runs = [trial_run(result, t, keep_clear) for t in worst]
     # One colour per state across the panels (each trial enters its states in its order).
     states: list[str] = []
     for run in runs:

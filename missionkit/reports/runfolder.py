@@ -106,6 +106,20 @@ class RunFolder:
         return list(self.scene.get("objects", []))
 
     @property
+    def keep_clear_m(self) -> dict[str, float]:
+        """The mission's keep-clear clearance by ball colour (lower case), from the scene.
+
+        Empty for a mission without ``keep_clear`` and for a folder written before the
+        scene listed it.
+        """
+        out: dict[str, float] = {}
+        for rule in self.scene.get("keep_clear", []):
+            clearance = rule.get("clearance_m")
+            if isinstance(clearance, int | float) and clearance > 0:
+                out[str(rule.get("colour", "")).lower()] = float(clearance)
+        return out
+
+    @property
     def transitions(self) -> list[Mapping[str, Any]]:
         """State changes from the summary (``t_s``, ``from``, ``to``, ``trigger``)."""
         return list(self.summary.get("transitions", []))

@@ -1,4 +1,5 @@
-"""The map of a run: track by state, planned paths, balls, targets, state changes.
+"""The map of a run: track by state, planned paths, balls, targets, keep-clear zones,
+state changes.
 
 :func:`draw_trajectory` draws on any matplotlib Axes (a campaign page puts one per
 worst trial side by side); :func:`trajectory_figure` is the full-size
@@ -48,6 +49,8 @@ _MANY_CHANGES = 40
 _LABEL_OFFSET_PT = 5.0
 _VICTORY_COLOUR = "tab:green"
 _TARGET_COLOUR = "darkgoldenrod"
+#: The mission's keep-clear zones: shaded, their edge dotted.
+_KEEP_CLEAR_COLOUR = "crimson"
 
 
 def merged_labels(points: Sequence[tuple[float, float]], names: Sequence[str],
@@ -151,16 +154,26 @@ def _draw_paths(ax: Axes, run: RunFolder, detail: bool, fs: float) -> list[Any]:
 
 
 def _draw_balls(ax: Axes, run: RunFolder, circle_radius_m: float, fs: float) -> list[Any]:
-    """Balls to scale in their colour with their id; the circling radius around targets."""
+    """Balls to scale in their colour with their id; the circling radius around targets;
+    the mission's keep-clear zone, shaded, around each ball of a colour it names."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
 
     objects = run.objects
     any_role = any(o.get("role") for o in objects)
+    keep_clear = run.keep_clear_m
     drew_circle = False
+    zoned: set[str] = set()
     for o in objects:
         bx, by = float(o["x_m"]), float(o["y_m"])
         face, edge = _ball_colour(str(o.get("colour", "")))
+        clearance = keep_clear.get(str(o.get("colour", "")).lower())
+        if clearance:
+            ax.add_patch(Circle((by, bx), clearance, facecolor=_KEEP_CLEAR_COLOUR,
+                                alpha=0.14, lw=0, zorder=1))
+            ax.add_patch(Circle((by, bx), clearance, fill=False, ls=":", lw=0.9,
+                                edgecolor=_KEEP_CLEAR_COLOUR, zorder=2))
+            zoned.add(str(o.get("colour", "")).lower())
         ax.add_patch(Circle((by, bx), float(o.get("size_m", 0.5)) / 2, facecolor=face,
                             edgecolor=edge, lw=1.0, zorder=6))
         ax.annotate(str(o.get("id", "")), (by, bx), textcoords="offset points",
@@ -177,6 +190,10 @@ def _draw_balls(ax: Axes, run: RunFolder, circle_radius_m: float, fs: float) -> 
     if drew_circle:
         handles.append(Line2D([], [], ls="--", color=_TARGET_COLOUR,
                               label=f"{circle_radius_m:g} m circling radius (targets)"))
+    for colour in sorted(zoned):
+        handles.append(Line2D([], [], ls="", marker="o", ms=9, mfc=_KEEP_CLEAR_COLOUR,
+                              mec=_KEEP_CLEAR_COLOUR, alpha=0.3,
+                              label=f"keep clear of {colour} ({keep_clear[colour]:g} m)"))
     return handles
 
 
@@ -269,7 +286,8 @@ def draw_trajectory(ax: Axes, run: RunFolder, *, circle_radius_m: float = CIRCLE
     underneath), the mission's planned path dashed with its waypoints (revisited ones
     merged, ``WP0/4``) and victory circles, paths planned on the way dotted in teal,
     every ball to scale in its colour with its id, the circling radius dashed around
-    target balls, a dot at each state change, a start triangle and an end cross.
+    target balls, the mission's keep-clear zones shaded, a dot at each state change, a
+    start triangle and an end cross.
 
     Args:
         ax: Where to draw.

@@ -4,7 +4,8 @@
         timeseries.csv   one row per control tick, unit-suffixed columns (simlog.COLUMNS)
         summary.json     scores, outcome, seed, world, vessel, real-time factor
         scene.json       what the scorers and the report need besides the time series:
-                         the balls, the planned paths, the hull, the files run
+                         the balls, the planned paths, the mission's keep-clear
+                         rules, the hull, the files run
         run.mcap         the MCAP log (Foxglove; ``missionkit replay``), written during
                          the run by ``missionkit sim`` (docs/logs.md)
 
@@ -23,7 +24,15 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from missionkit.simrun.run import SimRun
 
-__all__ = ["CSV_FILE", "MCAP_FILE", "SCENE_FILE", "SUMMARY_FILE", "scene", "write_run_folder"]
+__all__ = [
+    "CSV_FILE",
+    "MCAP_FILE",
+    "SCENE_FILE",
+    "SUMMARY_FILE",
+    "keep_clear_rules",
+    "scene",
+    "write_run_folder",
+]
 
 CSV_FILE = "timeseries.csv"
 SUMMARY_FILE = "summary.json"
@@ -32,8 +41,30 @@ SCENE_FILE = "scene.json"
 MCAP_FILE = "run.mcap"
 
 
+def keep_clear_rules(mission_file: str | Path | None) -> list[dict[str, Any]]:
+    """The ``keep_clear`` entries of a mission file, as ``scene.json`` lists them.
+
+    Args:
+        mission_file: The mission the run was started from (None: a mission given in
+            memory, whose file is not known).
+
+    Returns:
+        ``{"colour", "clearance_m"}`` per entry; empty when the mission has none, or
+        when the file can no longer be read (the figures then draw no keep-clear zones).
+    """
+    from missionkit.simrun.setup import SimRunError, load_mission
+
+    if mission_file is None:
+        return []
+    try:
+        mission = load_mission(mission_file)
+    except (SimRunError, OSError):
+        return []
+    return [{"colour": k.colour, "clearance_m": float(k.clearance)} for k in mission.keep_clear]
+
+
 def scene(run: SimRun) -> dict[str, Any]:
-    """The ``scene.json`` content: balls, planned paths, hull and files of a run."""
+    """The ``scene.json`` content: balls, planned paths, keep-clear, hull, files of a run."""
     return {
         "mission": run.mission,
         "world": run.world,
@@ -43,6 +74,7 @@ def scene(run: SimRun) -> dict[str, Any]:
         "perception": run.perception,
         "hull": {"length_m": run.hull_length_m, "beam_m": run.hull_beam_m},
         "objects": [o.model_dump() for o in run.objects],
+        "keep_clear": keep_clear_rules(run.files.get("mission")),
         "paths": [
             {"waypoints_m": [list(p) for p in wps], "victory_radius_m": r}
             for wps, r in zip(run.paths, run.victory_radii_m, strict=True)

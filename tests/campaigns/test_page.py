@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 
@@ -84,3 +85,14 @@ def test_a_state_has_one_colour_in_every_worst_trials_panel() -> None:
     (ready_a, sweep_a, orbit_a), (ready_b, orbit_b, sweep_b) = colours[0], colours[1]
     assert sweep_a == sweep_b and orbit_a == orbit_b and ready_a == ready_b
     assert sweep_a != orbit_a
+
+
+def test_a_trials_map_shades_the_missions_keep_clear_zones(tmp_path: Path) -> None:
+    root = Path(__file__).resolve().parents[2]
+    result = dataclasses.replace(_result(), mission=str(root / "missions" / "task3_rescue.yaml"))
+    run = trial_run(result, result.trials[0])
+    assert run.keep_clear_m == {"black": 3.0, "yellow": 3.0}
+    # Given once for all the panels, the rules are not read again.
+    assert trial_run(result, result.trials[0], keep_clear=[]).keep_clear_m == {}
+    missing = dataclasses.replace(result, mission=str(tmp_path / "gone.yaml"))
+    assert trial_run(missing, missing.trials[0]).keep_clear_m == {}

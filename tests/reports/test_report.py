@@ -37,7 +37,7 @@ from missionkit.reports.score import run_record, score_view
 from missionkit.reports.states import state_indices, states_at
 from missionkit.reports.trajectory import trajectory_figure, waypoint_labels
 from missionkit.scoring import RunRecord
-from missionkit.simrun.folder import write_run_folder
+from missionkit.simrun.folder import keep_clear_rules, write_run_folder
 from missionkit.simrun.run import SimRun, run_simulation
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -322,6 +322,45 @@ def test_the_map_merges_labels_that_would_overlap() -> None:
     assert not any(t.startswith("WP4") for t in texts)
     assert "pivot \u2192 follow" in texts  # entered two ticks apart: one label, in order
     assert "follow" in texts and "1" in texts  # the start; the ball's id
+
+
+def _circles(fig: object) -> list[tuple[tuple[float, float], float, bool]]:
+    """(centre east, north), radius and whether it is filled, of every circle on the map."""
+    from matplotlib.patches import Circle
+
+    ax = fig.axes[0]  # type: ignore[attr-defined]
+    return [((round(float(p.center[0]), 3), round(float(p.center[1]), 3)),
+             round(float(p.radius), 3), bool(p.fill))
+            for p in ax.patches if isinstance(p, Circle)]
+
+
+def test_the_map_draws_balls_targets_and_keep_clear_zones() -> None:
+    run = _loop_run()
+    scene = {**run.scene, "objects": [
+        {"id": 1, "colour": "yellow", "x_m": 20.0, "y_m": 20.0, "size_m": 0.5, "role": "target"},
+        {"id": 2, "colour": "black", "x_m": 10.0, "y_m": 30.0, "size_m": 0.4, "role": "hazard"},
+    ], "keep_clear": [{"colour": "black", "clearance_m": 3.0}]}
+    fig = trajectory_figure(dataclasses.replace(run, scene=scene))
+    circles = _circles(fig)
+    assert ((20.0, 20.0), 0.25, True) in circles  # the yellow ball, to scale
+    assert ((20.0, 20.0), 10.0, False) in circles  # its circling radius
+    assert ((30.0, 10.0), 0.2, True) in circles  # the black ball
+    assert ((30.0, 10.0), 3.0, True) in circles and ((30.0, 10.0), 3.0, False) in circles
+    assert not any(r == 3.0 for c, r, _ in circles if c == (20.0, 20.0))  # yellow: no rule
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "keep clear of black (3 m)" in legend
+    assert "10 m circling radius (targets)" in legend
+
+
+def test_a_sim_run_folder_names_the_keep_clear_rules_the_map_draws(
+        task3: tuple[SimRun, Path]) -> None:
+    run = load_run_folder(task3[1])
+    assert run.keep_clear_m == {"black": 3.0, "yellow": 3.0}  # missions/task3_rescue.yaml
+    circles = _circles(trajectory_figure(run))
+    for o in run.objects:
+        assert ((float(o["y_m"]), float(o["x_m"])), 3.0, True) in circles, o
+    # A mission given in memory, or a file gone since: no rules, nothing drawn.
+    assert keep_clear_rules(None) == [] and keep_clear_rules(task3[1] / "gone.yaml") == []
 
 
 def test_external_urls_finds_what_would_need_the_network() -> None:
