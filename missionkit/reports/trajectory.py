@@ -48,6 +48,9 @@ _MANY_CHANGES = 40
 #: State-change labels sit this far below left of their dot (waypoint labels: above right).
 _LABEL_OFFSET_PT = 5.0
 _VICTORY_COLOUR = "tab:green"
+#: Behind the main path's waypoint labels.
+_LABEL_BOX = {"boxstyle": "square,pad=0.15", "facecolor": "white", "alpha": 0.75,
+              "edgecolor": "none"}
 _TARGET_COLOUR = "darkgoldenrod"
 #: The mission's keep-clear zones: shaded, their edge dotted.
 _KEEP_CLEAR_COLOUR = "crimson"
@@ -140,8 +143,9 @@ def _draw_paths(ax: Axes, run: RunFolder, detail: bool, fs: float) -> list[Any]:
                                   mec=_VICTORY_COLOUR, alpha=0.6,
                                   label=f"victory radius ({radius:g} m)"))
         for (wx, wy), text in waypoint_labels(wps):
+            # Over the track, on a pale box: a boat on the line runs right through them.
             ax.annotate(text, (wy, wx), xytext=(4, 4), textcoords="offset points",
-                        fontsize=fs, color="0.25", zorder=3)
+                        fontsize=fs, color="0.25", zorder=10, bbox=_LABEL_BOX)
     if paths:
         handles.insert(0, Line2D([], [], ls="--", marker="s", ms=4, color="0.35",
                                  label="planned path, waypoints WP0..."))

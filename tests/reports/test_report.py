@@ -324,6 +324,15 @@ def test_the_map_merges_labels_that_would_overlap() -> None:
     assert "follow" in texts and "1" in texts  # the start; the ball's id
 
 
+def test_waypoint_labels_stay_readable_over_the_track() -> None:
+    ax = trajectory_figure(_loop_run()).axes[0]
+    track = max(line.get_zorder() for line in ax.get_lines() if line.get_linewidth() >= 1.6)
+    label = next(t for t in ax.texts if t.get_text() == "WP0/4/8")
+    assert label.get_zorder() > track  # the boat passes through it on every lap
+    box = label.get_bbox_patch()
+    assert box is not None and box.get_facecolor()[:3] == (1.0, 1.0, 1.0)
+
+
 def _circles(fig: object) -> list[tuple[tuple[float, float], float, bool]]:
     """(centre east, north), radius and whether it is filled, of every circle on the map."""
     from matplotlib.patches import Circle
