@@ -33,7 +33,7 @@ ALLOWED: dict[str, set[str]] = {
     "reports": {"engine", "mission", "scoring", "simrun"},
     "campaigns": {"engine", "mission", "reports", "scoring", "sim", "simrun", "logs"},
 }
-HELPERS = {"_lazy", "plain"}
+HELPERS = {"_lazy", "plain", "builtin"}
 #: The only packages that open sockets (the links, and the emulator's own transport).
 SOCKET_PACKAGES = {"links", "lowlevel"}
 #: Packages that may read the wall clock: the drivers of real time and the command line.

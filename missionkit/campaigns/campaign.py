@@ -19,7 +19,6 @@ import os
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 __all__ = [
@@ -223,9 +222,15 @@ def _worker_init() -> None:
 
 
 def _check_files(mission: str, world: str, vessel: str) -> None:
-    for what, path in (("mission", mission), ("world", world), ("vessel", vessel)):
-        if not Path(path).is_file():
-            raise CampaignError(f"{path}: no such {what} file")
+    """Each file exists here or is a shipped one (:mod:`missionkit.builtin`)."""
+    from missionkit.builtin import BuiltinFileError, resolve
+
+    for what, path, flag in (("mission", mission, None), ("world", world, "--world"),
+                             ("vessel", vessel, "--vessel")):
+        try:
+            resolve(path, what, flag)
+        except BuiltinFileError as exc:
+            raise CampaignError(str(exc)) from None
 
 
 def run_campaign(

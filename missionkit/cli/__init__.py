@@ -16,6 +16,7 @@ from typing import Any
 #: `missionkit validate` stays fast). A module not present is skipped.
 COMMAND_MODULES = (
     "missionkit.cli.mission",
+    "missionkit.cli.init",
     "missionkit.cli.sim",
     "missionkit.cli.run",
     "missionkit.cli.lowlevel",

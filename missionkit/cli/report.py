@@ -38,6 +38,13 @@ def register(subparsers: Any) -> None:
 
 def cmd_report(args: argparse.Namespace) -> int:
     """Handler of ``missionkit report``; returns 0 when written, 2 when it cannot be."""
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        print("missionkit report: the report is its figures, and they need matplotlib: "
+              "pip install 'missionkit[plots]' (`missionkit score RUN` needs nothing more)",
+              file=sys.stderr)
+        return 2
     from missionkit.reports.run_report import write_report
     from missionkit.reports.runfolder import ReportError
     from missionkit.reports.trajectory import CIRCLE_RADIUS_M

@@ -35,9 +35,11 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("mission", metavar="MISSION", help="mission file (YAML)")
     p.add_argument("--world", metavar="W", default=None,
-                   help="world file (default: worlds/iivc.yaml, else worlds/calm.yaml)")
+                   help="world file, or a shipped world's name (default: worlds/iivc.yaml "
+                   "if this folder has one, else the shipped calm sea)")
     p.add_argument("--vessel", metavar="V", default=DEFAULT_VESSEL,
-                   help=f"vessel file (default: {DEFAULT_VESSEL})")
+                   help=f"vessel file, or a shipped vessel's name (default: {DEFAULT_VESSEL}, "
+                   "this folder's or the shipped one)")
     p.add_argument("--seed", metavar="N", type=int, default=0, help="seed (default 0)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="run folder (default: runs/<mission>-<seed>/)")
@@ -88,7 +90,15 @@ class _Progress:
 
 
 def _write_figures(folder: Path) -> bool:
-    """Draw the run folder's PNGs (the report's figures); False, said why, if it cannot."""
+    """Draw the run folder's PNGs (the report's figures); False, said why, if it cannot.
+    Without matplotlib (the ``plots`` extra) it says so and skips them."""
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        print("missionkit sim: no PNG figures: matplotlib is not installed; "
+              "pip install 'missionkit[plots]' (`missionkit report` draws them later)",
+              file=sys.stderr)
+        return True
     from missionkit.reports.figures import write_run_figures
     from missionkit.reports.runfolder import ReportError
 
@@ -141,9 +151,11 @@ def cmd_sim(args: argparse.Namespace) -> int:
 
     recorder = None
     mcap_error: type[Exception] = _NoError
-    if not args.no_mcap and importlib.util.find_spec("foxglove") is None:
-        print("missionkit sim: no MCAP log (`missionkit replay` needs it): foxglove-sdk is "
-              "not installed; pip install 'missionkit[logs]'", file=sys.stderr)
+    missing = [m for m in ("foxglove", "mcap") if importlib.util.find_spec(m) is None]
+    if not args.no_mcap and missing:
+        print(f"missionkit sim: no MCAP log run.mcap (`missionkit replay` reads it): "
+              f"{' and '.join(missing)} not installed; pip install 'missionkit[logs]'",
+              file=sys.stderr)
     elif not args.no_mcap:
         from missionkit.logs.recorder import McapLogError, McapRecorder
 

@@ -25,6 +25,7 @@ import logging
 import os
 import threading
 import time
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +34,7 @@ from missionkit.guidance.state import NavState
 
 from .folder import OnboardFolder
 
-__all__ = ["DURABLE_KINDS", "SYNC_S", "RunLog"]
+__all__ = ["DURABLE_KINDS", "SYNC_S", "RunLog", "track_record"]
 
 _LOG = logging.getLogger("missionkit.run")
 
@@ -75,6 +76,7 @@ class RunLog:
         #: Control steps recorded (:meth:`control_tick`).
         self.ticks = 0
         self._control: dict[str, Any] = {}
+        self._deferred: deque[tuple[str, float, Any]] = deque()
         self._closed = threading.Event()
         self._syncer = threading.Thread(target=self._sync_loop, args=(sync_s,),
                                         name="runlog-sync", daemon=True)
@@ -134,6 +136,26 @@ class RunLog:
         if kind in DURABLE_KINDS:
             self.sync()
 
+    def defer(self, kind: str, t_s: float, item: Any) -> None:
+        """Keep a record of a link's thread for :meth:`write_deferred` (``nav``: a
+        solution; ``nmea_raw``: bytes; ``traffic``: the arguments of :meth:`traffic`).
+        The INS and link threads hand their records over so that a fix reaches the
+        control step, and a command the broker, without waiting for the log."""
+        self._deferred.append((kind, t_s, item))
+
+    def write_deferred(self) -> None:
+        """Write what :meth:`defer` kept, in order (the control thread does, after its
+        command is out; :meth:`close` does the rest)."""
+        pending = self._deferred
+        while pending:
+            kind, t_s, item = pending.popleft()
+            if kind == "nav":
+                self.nav(t_s, item)
+            elif kind == "traffic":
+                self.traffic(t_s, *item)
+            else:
+                self.write(t_s, kind, data=item.decode("latin-1"))
+
     def nav(self, t_s: float, nav: NavState) -> None:
         """An INS solution (MCAP only: the JSONL log has the raw NMEA it came from)."""
         if self.mcap is not None:
@@ -175,6 +197,7 @@ class RunLog:
         self._closed.set()
         if self._syncer is not threading.current_thread():
             self._syncer.join(2.0)
+        self.write_deferred()
         with self._lock:
             if not self._fh.closed:
                 self._fh.flush()
@@ -183,3 +206,16 @@ class RunLog:
             self.run_folder.close(engine, victory_radius_m)
         if self.mcap is not None:
             self.mcap.close()
+
+
+def track_record(track: Any, t0: float) -> dict[str, Any]:
+    """A track as the ``tracks`` record has it (times on the run's clock)."""
+    return {
+        "id": track.id,
+        "colour": track.colour,
+        "x_m": round(track.x_m, 3),
+        "y_m": round(track.y_m, 3),
+        "sigma_m": round(track.sigma_m, 3),
+        "confirmed": bool(track.confirmed),
+        "last_detection_t_s": round(track.last_detection_t_s - t0, 3),
+    }

@@ -59,7 +59,7 @@ from missionkit.sim.params import VesselParams
 
 from .config import OnboardConfig
 from .health import LinkHealth, ResumeRamp, judge_links
-from .log import RunLog
+from .log import RunLog, track_record
 from .operator import handle_command
 from .recorded import recorded_control
 from .status import gcs_config, mode_of, publish_plan, vehicle_status
@@ -110,10 +110,6 @@ class OnboardRuntime:
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._commands: deque[GcsCommand] = deque(maxlen=32)
-        #: What the INS thread hands the log (raw bytes, solutions): written by the
-        #: control thread after its command is out, so a fix reaches the step without
-        #: waiting for the log's encoding.
-        self._to_log: deque[tuple[str, float, Any]] = deque()
         self._lock = threading.Lock()
         self._last_t: float | None = None
         self._failsafe = ""
@@ -217,7 +213,6 @@ class OnboardRuntime:
         self.mqtt.stop(send_stop=True)
         if self.liveview is not None:
             self.liveview.stop()
-        self._write_pending()
         if self.log is not None:
             self.log.close(self.engine, self.control.tuning.victory_radius_m)
 
@@ -232,7 +227,7 @@ class OnboardRuntime:
             rx = self._nav_rx_s
         self._wake.set()
         if self.log is not None:
-            self._to_log.append(("nav", rx - self.t0, nav))
+            self.log.defer("nav", rx - self.t0, nav)
 
     def _traffic(self, link: str) -> Callable[[str, str, bytes], None] | None:
         log = self.log
@@ -242,29 +237,13 @@ class OnboardRuntime:
         def tap(direction: str, name: str, payload: bytes) -> None:
             # written after the step, as the INS's bytes: not between a command's
             # publish and its return
-            self._to_log.append(("traffic", self.clock() - self.t0,
-                                 (link, direction, name, payload)))
+            log.defer("traffic", self.clock() - self.t0, (link, direction, name, payload))
 
         return tap
 
     def _on_raw(self, t_s: float, chunk: bytes) -> None:
         if self.log is not None:  # the raw INS stream, enough to replay the run
-            self._to_log.append(("nmea_raw", t_s - self.t0, chunk))
-
-    def _write_pending(self) -> None:
-        """Log what the links' threads handed over - the INS's bytes and solutions, the
-        MQTT and MAVLink traffic - on the control thread, after the step."""
-        log, pending = self.log, self._to_log
-        if log is None:
-            return
-        while pending:
-            kind, t_s, item = pending.popleft()
-            if kind == "nav":
-                log.nav(t_s, item)
-            elif kind == "traffic":
-                log.traffic(t_s, *item)
-            else:
-                log.write(t_s, kind, data=item.decode("latin-1"))
+            self.log.defer("nmea_raw", t_s - self.t0, chunk)
 
     def _on_command(self, cmd: GcsCommand) -> bool:
         if cmd.name == "start" and not self.armed:
@@ -322,7 +301,8 @@ class OnboardRuntime:
                 _LOG.exception("control step failed")
                 self._send(self.control.zero)
                 self._say(f"control fault: {type(exc).__name__}: {exc}", "critical")
-            self._write_pending()
+            if self.log is not None:
+                self.log.write_deferred()
 
     # -- link health ------------------------------------------------------------------
 
@@ -371,7 +351,7 @@ class OnboardRuntime:
         self._last_t = t
         tracks = self.perception.tracks(nav) if self.perception is not None else None
         if tracks and self.log is not None:
-            self.log.write(t, "tracks", tracks=[_track_record(k, self.t0) for k in tracks])
+            self.log.write(t, "tracks", tracks=[track_record(k, self.t0) for k in tracks])
         result = self.control.step(t, nav, tracks, dt)
         for event in result.guard:  # the command guard's doing, to the log and the GCS
             self._record("keep_clear", mode=event.mode, object=event.object_id,
@@ -499,15 +479,3 @@ def _values(command: CtrlCommand | DiffCommand) -> tuple[float, float]:
     if isinstance(command, DiffCommand):
         return (command.left, command.right)
     return (command.speed, command.turn)
-
-
-def _track_record(track: Any, t0: float) -> dict[str, Any]:
-    return {
-        "id": track.id,
-        "colour": track.colour,
-        "x_m": round(track.x_m, 3),
-        "y_m": round(track.y_m, 3),
-        "sigma_m": round(track.sigma_m, 3),
-        "confirmed": bool(track.confirmed),
-        "last_detection_t_s": round(track.last_detection_t_s - t0, 3),
-    }

@@ -57,6 +57,7 @@ from missionkit.simrun.setup import (
     load_mission,
     load_vessel_file,
     load_world_file,
+    shipped_or_given,
 )
 from missionkit.simrun.timeseries import INDEX, SimLog
 
@@ -277,7 +278,8 @@ def run_simulation(
         objects = resolve_objects(w, m, seed)
     except WorldError as exc:
         raise SimRunError(str(exc)) from None
-    vessel_path = None if isinstance(vessel, VesselParams) else str(vessel)
+    vessel_path = (None if isinstance(vessel, VesselParams)
+                   else str(shipped_or_given(vessel, "vessel")))
     try:
         perception = make_perception(w, objects, v, vessel_path, seed)
     except SimPerceptionError as exc:
@@ -296,8 +298,8 @@ def run_simulation(
                  perception=w.perception.mode, hull_length_m=v.length_m,
                  hull_beam_m=v.beam_m)
     for key, given in (("mission", mission), ("world", world), ("vessel", vessel)):
-        if isinstance(given, (str, Path)):
-            run.files[key] = str(given)
+        if isinstance(given, (str, Path)):  # where it was read: a shipped one's path
+            run.files[key] = str(shipped_or_given(given, key))
     if recorder is not None:
         recorder.begin(run, m)
     try:

@@ -201,7 +201,9 @@ def _perception_file(vessel: VesselParams, vessel_path: str | None) -> Path | No
     """The file the vessel's perception settings come from (see :func:`make_perception`)."""
     if vessel_path is not None:
         return Path(vessel_path)
-    for base in (Path.cwd(), Path(__file__).resolve().parents[3]):
+    from missionkit.builtin import DATA
+
+    for base in (Path.cwd(), DATA):
         candidate = base / "vessels" / "perception" / f"{vessel.name}.yaml"
         if candidate.is_file():
             return candidate
