@@ -23,17 +23,22 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def python_blocks(name: str) -> list[str]:
     text = (ROOT / "docs" / name).read_text(encoding="utf-8")
-    return re.findall(r"```python\n(.*?)```", text, re.DOTALL)
+    return re.findall(r"```python[^\n]*\n(.*?)```", text, re.DOTALL)
 
 
 @pytest.fixture()
 def spiral_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
-    declaration, behaviour = python_blocks("plugins.md")[:2]
     pkg = tmp_path / "my_search"
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
-    (pkg / "spiral.py").write_text(declaration)
-    (pkg / "spiral_behaviour.py").write_text(behaviour)
+    modules = []
+    for block in python_blocks("plugins.md"):
+        first = block.splitlines()[0]
+        if first.startswith("# my_search/"):
+            name = first.split()[1].removeprefix("my_search/").rstrip(":")
+            (pkg / name).write_text(block)
+            modules.append(name)
+    assert modules == ["spiral.py", "spiral_check.py", "spiral_behaviour.py", "spiral_sweep.py"]
     monkeypatch.syspath_prepend(str(tmp_path))
     yield
     for mod in [m for m in sys.modules if m.startswith("my_search")]:
@@ -71,6 +76,26 @@ def test_the_spiral_plugin_keeps_the_contract_and_runs(spiral_package) -> None:
     assert trace.state_sequence == ["idle", "search", "done"] and trace.faults == []
 
 
+def test_the_checker_and_the_finishing_spiral_run(spiral_package) -> None:
+    from dataclasses import replace
+
+    from my_search.spiral import ACTION
+    from my_search.spiral_check import check_spiral  # type: ignore[import-not-found]
+    from my_search.spiral_sweep import FinishingSpiral  # type: ignore[import-not-found]
+
+    action = replace(ACTION, checker=check_spiral, behaviour=FinishingSpiral)
+    assert check_plugin_contract(action).ok
+    registry = Registry.of(action, *Registry.discover().load_all()[0])
+    too_far = SPIRAL_MISSION.replace("turns: 2, spacing: 8 m", "turns: 60, spacing: 10 m")
+    (diag,) = validate_text(too_far, registry).diagnostics
+    assert (diag.line, diag.code) == (10, "geometry") and "reaches 600 m out" in diag.message
+    mission = validate_text(SPIRAL_MISSION.replace("spacing: 8 m", "spacing: 8 m, speed: 2"),
+                            registry).mission
+    assert mission is not None
+    trace = run_mission(mission, Scenario(duration_s=1500.0), registry=registry)
+    assert trace.state_sequence == ["idle", "search", "done"] and trace.faults == []
+
+
 def test_the_spiral_declares_its_sweep_and_gets_a_task3_layout(spiral_package) -> None:
     from my_search.spiral import ACTION
 
@@ -90,9 +115,10 @@ def test_the_spiral_declares_its_sweep_and_gets_a_task3_layout(spiral_package) -
 
 def test_the_testing_guide_example_passes(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
-    namespace: dict[str, object] = {}
-    exec(python_blocks("testing.md")[0], namespace)
-    tests = [v for k, v in namespace.items() if k.startswith("test_") and callable(v)]
-    assert tests
-    for test in tests:
-        test()
+    for block in python_blocks("testing.md"):
+        namespace: dict[str, object] = {}
+        exec(block, namespace)
+        tests = [v for k, v in namespace.items() if k.startswith("test_") and callable(v)]
+        assert tests
+        for test in tests:
+            test()
