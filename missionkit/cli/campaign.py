@@ -6,6 +6,7 @@ Only argparse is imported at module level; the handler imports the campaign runn
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
 import time
 from pathlib import Path
@@ -131,8 +132,14 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("\nmissionkit campaign: interrupted", file=sys.stderr)
         return 2
+    plots = not args.no_plots
+    if plots and importlib.util.find_spec("matplotlib") is None:
+        print("missionkit campaign: no figures and no report.html (trials.csv and "
+              "summary.json only): matplotlib is not installed; pip install "
+              "'missionkit[plots]'", file=sys.stderr)
+        plots = False
     try:
-        write_campaign(result, out, plots=not args.no_plots)
+        write_campaign(result, out, plots=plots)
     except OSError as exc:
         print(f"missionkit campaign: cannot write {out}: {exc}", file=sys.stderr)
         return 2

@@ -68,6 +68,17 @@ def test_sim_from_any_folder_with_a_core_install_says_what_it_skipped(tmp_path: 
     assert other.returncode == 0, other.stderr
 
 
+def test_a_campaign_on_a_core_install_writes_its_table_and_says_what_it_skipped(
+        tmp_path: Path) -> None:
+    (tmp_path / "my.yaml").write_text((ROOT / "missions" / "task1_path.yaml").read_text())
+    done = core_only(["campaign", "my.yaml", "--trials", "2", "--jobs", "2", "--duration",
+                      "10", "-q", "--out", "runs/c"], tmp_path)
+    assert "Traceback" not in done.stderr, done.stderr
+    assert "pip install 'missionkit[plots]'" in done.stderr
+    assert (tmp_path / "runs" / "c" / "summary.json").is_file()
+    assert not (tmp_path / "runs" / "c" / "report.html").exists()
+
+
 def test_a_file_that_is_nowhere_names_the_flag_and_the_shipped_ones(tmp_path: Path) -> None:
     (tmp_path / "my.yaml").write_text((ROOT / "missions" / "task1_path.yaml").read_text())
     done = core_only(["sim", "my.yaml", "--world", "worlds/nope.yaml"], tmp_path)
