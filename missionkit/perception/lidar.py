@@ -35,10 +35,11 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
 
-from missionkit.perception.lidar_config import LidarConfig
+from missionkit.perception.lidar_config import CloudFrame, LidarConfig
 from missionkit.perception.lidar_fit import estimate_ball_centre
 from missionkit.perception.lidar_geometry import (
     WaterPlane,
+    cloud_frame_matrix,
     fit_plane_svd,
     plane_from_coefficients,
     ransac_plane,
@@ -75,26 +76,38 @@ def _as_points(points_xyz: object) -> FloatArray:
     return points
 
 
-def load_point_cloud(path: str | Path) -> FloatArray:
-    """Read a PCD/PLY/XYZ file with Open3D into an (N, 3) float64 array.
+def load_point_cloud(path: str | Path, frame: CloudFrame = "flu") -> FloatArray:
+    """Read a PCD/PLY/XYZ file with Open3D into an (N, 3) float64 sensor-frame array.
+
+    Files carry no frame. Lidar drivers and the PCL/ROS tools write x forward,
+    y left, z up (REP 103), hence the default; ``frd`` reads a file already in
+    the sensor frame (x forward, y right, z down) unchanged.
 
     Args:
         path: File to read; the format follows the extension.
+        frame: Axes of the file: ``flu``/``ros``, ``frd`` or ``rfu``
+            (x right, y forward, z up).
 
     Returns:
-        The points, in the file's own frame.
+        The points in the sensor frame (x forward, y right, z down).
 
     Raises:
-        LidarInputError: If the file is missing, unreadable or holds no points.
+        LidarInputError: If the file is missing, unreadable or holds no points,
+            or the frame is unknown.
     """
     file = Path(path)
+    try:
+        to_sensor = cloud_frame_matrix(frame)
+    except ValueError as exc:
+        raise LidarInputError(f"{file}: {exc}") from None
     if not file.is_file():
         raise LidarInputError(f"{file}: no such point-cloud file")
     cloud = o3d.io.read_point_cloud(file)
-    points = np.asarray(cloud.points, dtype=np.float64).copy()
+    points = np.asarray(cloud.points, dtype=np.float64)
     if points.shape[0] == 0:
         raise LidarInputError(f"{file}: no points read (unsupported format or empty file)")
-    return points
+    # The axes only swap and change sign, so this is exact (no rounding).
+    return np.ascontiguousarray(points @ to_sensor.T)
 
 
 class LidarPipeline:

@@ -1,7 +1,10 @@
 """Settings of the lidar pipeline (`missionkit.perception.lidar`), one typed model.
 
 Frames: sensor x along its zero azimuth, y to its right, z down; body x forward,
-y starboard, z down; lengths in metres, angles in radians.
+y starboard, z down; lengths in metres, angles in radians. Point-cloud files are
+in the axes ``cloud_frame`` names (by default those of the drivers and tools of
+ROS, REP 103: x forward, y left, z up) and are turned into the sensor frame when
+read; points handed to the pipeline in memory are always in the sensor frame.
 """
 
 from __future__ import annotations
@@ -11,7 +14,18 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["LidarConfig"]
+__all__ = ["CLOUD_FRAMES", "CloudFrame", "LidarConfig"]
+
+#: Axes of a point-cloud file, by name (``load_point_cloud``, ``missionkit detect``).
+CloudFrame = Literal["flu", "ros", "frd", "rfu"]
+
+#: What each name means; ``ros`` is another name for ``flu``.
+CLOUD_FRAMES: dict[str, str] = {
+    "flu": "x forward, y left, z up (REP 103: ROS drivers, PCL, Open3D tools)",
+    "ros": "same as flu",
+    "frd": "x forward, y right, z down (missionkit's sensor frame)",
+    "rfu": "x right, y forward, z up (the Velodyne manual's sensor frame)",
+}
 
 
 class LidarConfig(BaseModel):
@@ -105,6 +119,12 @@ class LidarConfig(BaseModel):
     )
     seed: int = Field(
         default=0, ge=0, description="Seed of the RANSAC generator (numpy, or Open3D's)."
+    )
+    cloud_frame: CloudFrame = Field(
+        default="flu",
+        description="Axes of point-cloud files read from disk (missionkit detect): flu/ros "
+        "(x forward, y left, z up, REP 103), frd (the sensor frame), rfu (x right, y forward, "
+        "z up); points given in memory are always the sensor frame.",
     )
 
     @model_validator(mode="after")

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "WaterPlane",
+    "cloud_frame_matrix",
     "fit_plane_svd",
     "plane_from_coefficients",
     "ransac_plane",
@@ -48,6 +49,32 @@ def rotation_rpy(roll_rad: float, pitch_rad: float, yaw_rad: float) -> FloatArra
             [-sp, cp * sr, cp * cr],
         ]
     )
+
+
+#: Rotation taking a file's axes to the sensor frame (x forward, y right, z down).
+_CLOUD_AXES = {
+    "flu": ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)),
+    "frd": ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+    "rfu": ((0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0)),
+}
+_CLOUD_ALIASES = {"ros": "flu"}
+
+
+def cloud_frame_matrix(frame: str) -> FloatArray:
+    """Rotation R with p_sensor = R @ p_file for a named file frame.
+
+    Args:
+        frame: ``flu`` (or ``ros``): x forward, y left, z up; ``frd``: the sensor
+            frame itself; ``rfu``: x right, y forward, z up.
+
+    Raises:
+        ValueError: For another name.
+    """
+    name = _CLOUD_ALIASES.get(frame, frame)
+    if name not in _CLOUD_AXES:
+        known = ", ".join(sorted([*_CLOUD_AXES, *_CLOUD_ALIASES]))
+        raise ValueError(f"unknown cloud frame {frame!r} (known: {known})")
+    return np.array(_CLOUD_AXES[name], dtype=np.float64)
 
 
 @dataclass(frozen=True, slots=True)

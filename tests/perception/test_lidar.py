@@ -198,9 +198,11 @@ def test_load_pcd_written_by_open3d(tmp_path) -> None:
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
     path = tmp_path / "frame.pcd"
     assert o3d.io.write_point_cloud(str(path), cloud)
-    loaded = load_point_cloud(path)
+    # Written in the sensor frame, so read as such; the default frame is REP 103's.
+    loaded = load_point_cloud(path, "frd")
     assert loaded.shape == (500, 3) and loaded.dtype == np.float64
     np.testing.assert_allclose(loaded, points, atol=1e-5)
+    np.testing.assert_allclose(load_point_cloud(path), points * [1.0, -1.0, -1.0], atol=1e-5)
     with pytest.raises(LidarInputError, match="no such"):
         load_point_cloud(tmp_path / "missing.pcd")
     bad = tmp_path / "bad.pcd"
@@ -228,7 +230,7 @@ def test_load_ply(tmp_path) -> None:
     path = tmp_path / "frame.ply"
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
     assert o3d.io.write_point_cloud(str(path), cloud)
-    np.testing.assert_allclose(load_point_cloud(str(path)), points, atol=1e-6)
+    np.testing.assert_allclose(load_point_cloud(str(path), "frd"), points, atol=1e-6)
 
 
 def test_motion_during_the_sweep_is_corrected() -> None:

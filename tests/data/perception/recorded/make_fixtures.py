@@ -7,6 +7,11 @@ Renders, with the mounting of vessels/perception/iivc_catamaran.yaml, two camera
 frames (a noiseless PNG and a noisy JPEG, 960 x 540) and two lidar scans (binary
 PCD and PLY, forward half only to stay small), and writes truth.json: every ball's
 body-frame position and range per file. Seeds: 11 (camera), 12 and 13 (lidar).
+
+The scans are rendered by missionkit's synthetic lidar (they were never recorded by
+a device) and written, as lidar drivers and the PCL/ROS tools write their files, in
+x forward, y left, z up (REP 103, ``missionkit detect``'s default ``--cloud-frame flu``):
+the renderer's sensor frame (x forward, y right, z down) with y and z negated.
 """
 
 from __future__ import annotations
@@ -45,6 +50,9 @@ LIDAR_SCENES = {
     "scan_b.ply": [BallTarget(6.0, -1.5, 0.5, 1.0)],
 }
 
+#: Sensor frame (x forward, y right, z down) to the files' x forward, y left, z up.
+FRD_TO_FLU = np.array([1.0, -1.0, -1.0])
+
 
 def main() -> None:
     config, _ = load_perception(ROOT / "vessels" / "iivc_catamaran.yaml")
@@ -64,7 +72,7 @@ def main() -> None:
                                                 reference_height_m=lid.reference_height_m))
     for seed, (name, balls) in enumerate(LIDAR_SCENES.items(), start=12):
         scan = lidar.render(LidarPose(), balls, np.random.default_rng(seed))
-        points = scan.points_xyz[scan.points_xyz[:, 0] > 0.0]
+        points = scan.points_xyz[scan.points_xyz[:, 0] > 0.0] * FRD_TO_FLU
         cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
         o3d.io.write_point_cloud(str(HERE / name), cloud, write_ascii=False, compressed=True)
         truth[name] = [{"colour": "", "x_m": b.x_m, "y_m": b.y_m,
