@@ -1,9 +1,14 @@
 """`missionkit detect FILE... [--vessel V] [--annotate DIR] [--roll DEG --pitch DEG] [--pose ...]`.
 
 Images (png/jpg) go through the camera pipeline, clouds (pcd/ply) through the lidar
-pipeline; a folder means each such file in it, sorted. One JSON object per detection
-on stdout; one ``missionkit detect: error: FILE: reason`` line per bad file on stderr,
-and the run goes on. Exit code 1 if any file failed, 0 otherwise, 2 for usage errors.
+pipeline; a folder means each such file in it, sorted. Clouds are read in the frame
+``--cloud-frame`` names, else the perception file's ``lidar.cloud_frame``, else ``flu``
+(x forward, y left, z up: what lidar drivers and the PCL/ROS tools write). One JSON
+object per detection at or above ``--min-confidence`` on stdout; one
+``missionkit detect: error: FILE: reason`` line per bad file and one
+``missionkit detect: warning: FILE: ...`` line per cloud without a water plane where
+the mounting puts the sea, on stderr, and the run goes on. Exit code 1 if any file
+failed, 0 otherwise, 2 for usage errors.
 
 Only argparse is imported here: OpenCV and Open3D load inside the handler.
 """
@@ -18,6 +23,12 @@ from typing import Any
 __all__ = ["register", "run"]
 
 _PROG = "missionkit detect"
+
+#: Default confidence floor, from benchmarks/bench_perception_accuracy.py (BENCHMARKS.md).
+DEFAULT_MIN_CONFIDENCE = 0.1
+
+#: Kept in step with missionkit.perception.lidar_config.CLOUD_FRAMES (numpy-free here).
+_CLOUD_FRAMES = ("flu", "ros", "frd", "rfu")
 
 
 def register(sub: Any) -> None:
@@ -40,6 +51,18 @@ def register(sub: Any) -> None:
                    help="boat pitch when recorded, degrees, bow up positive")
     p.add_argument("--pose", metavar="X,Y,HEADING_DEG",
                    help="boat pose (north m, east m, heading deg) to add local_x_m/local_y_m")
+    p.add_argument("--cloud-frame", choices=_CLOUD_FRAMES, metavar="FRAME",
+                   help="axes of the point-cloud files: flu (or ros): x forward, y left, "
+                   "z up, as lidar drivers and PCL/ROS tools write (REP 103); frd: x forward, "
+                   "y right, z down (missionkit's sensor frame); rfu: x right, y forward, "
+                   "z up (Velodyne's manual). Default: the perception file's "
+                   "lidar.cloud_frame, else flu. Detections are in the body frame either way")
+    p.add_argument("--min-confidence", type=float, default=DEFAULT_MIN_CONFIDENCE,
+                   metavar="C",
+                   help="print only detections with confidence >= C, in [0, 1] (default "
+                   f"{DEFAULT_MIN_CONFIDENCE}: on 500 held-out synthetic scenes every true "
+                   "detection scored 0.15 or more, while half the false ones of clouds read "
+                   "in the wrong frame scored under 0.1; 0 prints all)")
     p.set_defaults(func=run)
 
 
@@ -66,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
         pose_values = _pose(args.pose) if args.pose is not None else None
         if not (math.isfinite(args.roll) and math.isfinite(args.pitch)):
             raise ValueError("--roll and --pitch must be finite")
+        if not 0.0 <= args.min_confidence <= 1.0:  # NaN fails too
+            raise ValueError(f"--min-confidence must be in [0, 1], got {args.min_confidence}")
     except ValueError as exc:
         _error(str(exc))
         return 2
@@ -80,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         load_perception,
     )
     from missionkit.perception.detect import RecordedPerception, detection_record, expand_inputs
+    from missionkit.perception.lidar_files import CloudFileReader
 
     config = PerceptionConfig()
     base_dir = Path.cwd()
@@ -94,21 +120,31 @@ def run(args: argparse.Namespace) -> int:
     pose = None
     if pose_values is not None:
         pose = NavState(0.0, pose_values[0], pose_values[1], math.radians(pose_values[2]))
-    runner = RecordedPerception(
-        config, base_dir, math.radians(args.roll), math.radians(args.pitch),
-        Path(args.annotate) if args.annotate else None,
-    )
+    roll, pitch = math.radians(args.roll), math.radians(args.pitch)
+    annotate = Path(args.annotate) if args.annotate else None
+    runner = RecordedPerception(config, base_dir, roll, pitch, annotate)
+    clouds = CloudFileReader(config.lidar, args.cloud_frame, roll, pitch, args.min_confidence,
+                             annotate)
     failed = 0
     count = 0
     items = expand_inputs(args.files)
     for item in items:
+        warning = None
         try:
-            result = runner.run(item)
+            if item.kind == "cloud" and item.error is None:
+                result, warning = clouds.run(item.path)
+            else:
+                result = runner.run(item)
         except Exception as exc:  # a bug must not stop the other files; name it plainly
             failed += 1
             _error(f"{item.path}: internal error ({type(exc).__name__}: {exc}); please report")
             continue
+        if warning is not None:
+            print(f"{_PROG}: warning: {result.path}: {warning} (read as "
+                  f"{clouds.frame}; another frame? see --cloud-frame)", file=sys.stderr)
         for det in result.detections:
+            if det.confidence < args.min_confidence:
+                continue
             print(json.dumps(detection_record(result.path, det, pose)), flush=False)
             count += 1
         if result.error is not None:

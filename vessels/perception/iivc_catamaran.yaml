@@ -32,3 +32,4 @@ perception:
     min_range_m: 1.5          # own hull (2.5 m long)
     max_range_m: 40.0
     ball_diameter_m: 0.5
+    cloud_frame: flu          # PCD/PLY files (missionkit detect): x forward, y left, z up (REP 103)
