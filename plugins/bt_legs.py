@@ -84,7 +84,9 @@ class LegsBehaviour(ActionBehaviour):
 
 class FollowPath(LegsBehaviour):
     def points(self) -> list[XY]:
-        return [w.as_tuple() for w in self.params.waypoints]
+        from ._common import laps
+
+        return [w.as_tuple() for w in laps(self.params.waypoints, self.params.repeat)]
 
 
 class FollowLine(LegsBehaviour):

@@ -5,8 +5,12 @@ the heading autopilot; a leg is done when the distance still to go along it is
 below the victory radius. With `corners: turn_in_place` (Algorithm 2) the boat
 stops at `turn_threshold` before each corner and pivots on opposite thrusters
 (/Diff) until it points within `heading_tolerance` of the next leg - the same
-pivot the `turn_in_place` action uses. Succeeds at the last waypoint
-(`path_done`). The plan is kept: re-entering the state resumes on the leg left.
+pivot the `turn_in_place` action uses. With `repeat: N` the path is flown N times
+(a closed path goes on from its first leg, an open one goes back to its first
+waypoint): one plan of every lap's waypoints, numbered on, so progress, the
+ground station's mission and MISSION_CURRENT count through the laps. Succeeds at the
+last waypoint of the last lap (`path_done`). The plan is kept: re-entering the
+state resumes on the leg left.
 """
 
 from __future__ import annotations
@@ -29,10 +33,10 @@ from missionkit.engine.plugin import (
     TakesUploadedWaypoints,
 )
 
-from ._common import Underway, leg_findings
+from ._common import Repeats, Underway, laps, leg_findings
 
 
-class FollowPathParams(Underway):
+class FollowPathParams(Underway, Repeats):
     """Follow the legs between consecutive waypoints."""
 
     waypoints: list[Point] = Field(description="at least 2 points; legs join them in order")
@@ -63,7 +67,9 @@ def _check(params: FollowPathParams, ctx: CheckContext) -> Iterator[Finding]:
 
 
 def _declares(params: FollowPathParams) -> tuple[Declaration, ...]:
-    course = FollowsCourse(tuple(params.waypoints), victory_radius_m=params.victory_radius)
+    # every lap: the checks of clearance and coverage and the scorers see the whole course
+    course = FollowsCourse(tuple(laps(params.waypoints, params.repeat)),
+                           victory_radius_m=params.victory_radius)
     if params.from_ground_station:
         return course, TakesUploadedWaypoints(param="waypoints")
     return (course,)
