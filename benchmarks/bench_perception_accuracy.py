@@ -23,8 +23,18 @@ max(1 m, 15 % of the range) (the same colour when it has one); recall = matched
 balls / balls (camera: balls wholly in the image; occluded ones count), precision =
 matched detections / detections, error = horizontal distance to the ball centre.
 
+Lidar from files (``--cloud-file FRAME``): each scan is written by Open3D as a binary
+PCD in x forward, y left, z up (REP 103, as drivers and the PCL/ROS tools write) and
+read back as ``missionkit detect`` reads it, in FRAME (``flu``: the right frame; ``frd``:
+the old reading, the misread case); files whose water plane is not where the mounting
+puts it are counted (the detect warning).
+
+Confidence floor: recall and precision of the camera and of the lidar when the
+detections under each floor are dropped (``missionkit detect --min-confidence``).
+
 Usage:
     .venv/bin/python benchmarks/bench_perception_accuracy.py [--scenes 200] [--seed 9100]
+        [--cloud-file flu|frd]
 """
 
 from __future__ import annotations
@@ -36,11 +46,13 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import argparse
 import math
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import open3d as o3d
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -49,6 +61,7 @@ from missionkit.guidance.state import NavState  # noqa: E402
 from missionkit.perception.config import load_perception  # noqa: E402
 from missionkit.perception.fusion import fuse  # noqa: E402
 from missionkit.perception.lidar import LidarPipeline  # noqa: E402
+from missionkit.perception.lidar_files import CloudFileReader  # noqa: E402
 from missionkit.perception.types import Detection  # noqa: E402
 from missionkit.perception.vision import BallDetector  # noqa: E402
 from missionkit.sim.render_camera import Ball, CameraRenderer, SceneConfig  # noqa: E402
@@ -65,6 +78,9 @@ MAX_RANGE_M = 40.0
 N_BINS = int(MAX_RANGE_M / BIN_M)
 SOURCES = ("camera", "lidar", "fused")
 PAIRED = "fused pairs"  # only the camera-lidar pairs of the fused output
+FLOORS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5)
+#: Sensor frame (x forward, y right, z down) to REP 103's x forward, y left, z up.
+FRD_TO_FLU = np.array([1.0, -1.0, -1.0])
 
 
 @dataclass
@@ -137,6 +153,15 @@ def score(tallies: dict[str, list[Tally]], source: str, detections: list[Detecti
             rows[k].true_detections += i in used_det
 
 
+def _matches(det: Detection, truth: list[tuple[float, float, str]],
+             eligible: list[bool]) -> bool:
+    """Whether ``score`` would count the detection alone as true (any eligible ball in gate)."""
+    return any(eligible[j] and (det.colour is None or det.colour == colour)
+               and math.hypot(det.x_body_m - x, det.y_body_m - y)
+               <= max(1.0, 0.15 * math.hypot(x, y))
+               for j, (x, y, colour) in enumerate(truth))
+
+
 def _fmt(values: list[float], q: float) -> str:
     return f"{np.quantile(values, q):5.2f}" if values else "  -  "
 
@@ -149,6 +174,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=200)
     parser.add_argument("--seed", type=int, default=9100)
+    parser.add_argument("--cloud-file", choices=("flu", "frd"), default=None,
+                        help="lidar scans go through a PCD file written in flu, read as this")
     args = parser.parse_args(argv)
 
     config, _ = load_perception(ROOT / "vessels" / "iivc_catamaran.yaml")
@@ -161,6 +188,12 @@ def main(argv: list[str] | None = None) -> int:
         lever_arm_m=lid.lever_arm_m, reference_height_m=lid.reference_height_m,
         range_sigma_m=0.025, wave_sigma_m=0.04, dropout_prob=0.08))
     tallies = {s: [Tally() for _ in range(N_BINS)] for s in (*SOURCES, PAIRED)}
+    floors = {f: {s: [Tally() for _ in range(N_BINS)] for s in ("camera", "lidar")}
+              for f in FLOORS}
+    reader = (CloudFileReader(config.lidar, args.cloud_file) if args.cloud_file else None)
+    folder = tempfile.TemporaryDirectory(prefix="bench_accuracy_")
+    warned = 0
+    true_confidence: dict[str, list[float]] = {"camera": [], "lidar": []}
     fused_sources = {"fused": 0, "camera": 0, "lidar": 0}
     timing = {"camera": 0.0, "lidar": 0.0, "fusion": 0.0}
     start = time.perf_counter()
@@ -174,10 +207,23 @@ def main(argv: list[str] | None = None) -> int:
             [BallTarget(b.x_m, b.y_m, b.diameter_m, 1.0) for b in balls], rng)
         ins_error = rng.normal(0.0, math.radians(0.3), 2)
         roll_ins, pitch_ins = pose.roll_rad + ins_error[0], pose.pitch_rad + ins_error[1]
+        if reader is not None:
+            path = Path(folder.name) / f"scan_{k}.pcd"
+            cloud = o3d.geometry.PointCloud(
+                o3d.utility.Vector3dVector(scan.points_xyz * FRD_TO_FLU))
+            o3d.io.write_point_cloud(str(path), cloud, write_ascii=False, compressed=True)
         t0 = time.perf_counter()
         cam = detector.detect(frame.image_bgr, 0.0, float(roll_ins), float(pitch_ins))
         t1 = time.perf_counter()
-        lidar_dets = pipeline.process(scan.points_xyz, 0.0, float(roll_ins), float(pitch_ins))
+        if reader is None:
+            lidar_dets = pipeline.process(scan.points_xyz, 0.0, float(roll_ins),
+                                          float(pitch_ins))
+        else:
+            reader.roll_rad, reader.pitch_rad = float(roll_ins), float(pitch_ins)
+            result, warning = reader.run(path)
+            assert result.error is None, result.error
+            lidar_dets = list(result.detections)
+            warned += warning is not None
         t2 = time.perf_counter()
         fused = fuse(cam, lidar_dets)
         t3 = time.perf_counter()
@@ -194,13 +240,25 @@ def main(argv: list[str] | None = None) -> int:
         score(tallies, "fused", fused, truth, [True] * len(truth))
         score(tallies, PAIRED, [d for d in fused if d.source == "fused"], truth,
               [True] * len(truth))
+        for name, dets in (("camera", cam), ("lidar", lidar_dets)):
+            true_confidence[name].extend(
+                d.confidence for d in dets
+                if _matches(d, truth, whole if name == "camera" else [True] * len(truth)))
+        for floor, rows in floors.items():
+            score(rows, "camera", [d for d in cam if d.confidence >= floor], truth, whole)
+            score(rows, "lidar", [d for d in lidar_dets if d.confidence >= floor], truth,
+                  [True] * len(truth))
     wall = time.perf_counter() - start
+    folder.cleanup()
 
     print(f"{args.scenes} scenes, seeds {args.seed}..{args.seed + args.scenes - 1}, "
           f"{wall:.1f} s wall; per frame: camera {1e3 * timing['camera'] / args.scenes:.1f} ms, "
           f"lidar {1e3 * timing['lidar'] / args.scenes:.1f} ms, "
           f"fusion {1e3 * timing['fusion'] / args.scenes:.2f} ms")
     print(f"fused output by source: {fused_sources}")
+    if reader is not None:
+        print(f"lidar from PCD files written in flu, read as {args.cloud_file}: "
+              f"{warned}/{args.scenes} files with the water-plane warning")
     header = "range m  " + "".join(f"| {s:<6} n  recall  prec  err50  err90 " for s in SOURCES)
     print(header)
     print("-" * len(header))
@@ -225,6 +283,22 @@ def main(argv: list[str] | None = None) -> int:
     print(f"fused pairs (camera + lidar) within 20 m: {len(paired)}, error median "
           f"{_fmt(paired, 0.5)} m, p90 {_fmt(paired, 0.9)} m, "
           f"{sum(e > 0.5 for e in paired)} over 0.5 m (camera matched to a neighbour's cluster)")
+    print("confidence floor | camera recall all / <=20 m, precision, false | "
+          "lidar recall all / <=20 m, precision, false")
+    for floor, rows in floors.items():
+        line = f"  {floor:4.2f}          "
+        for s in ("camera", "lidar"):
+            t = rows[s]
+            near = t[: int(20.0 / BIN_M)]
+            dets = sum(b.detections for b in t)
+            true = sum(b.true_detections for b in t)
+            line += (f"| {_ratio(sum(b.found for b in t), sum(b.balls for b in t))} / "
+                     f"{_ratio(sum(b.found for b in near), sum(b.balls for b in near))}, "
+                     f"{_ratio(true, dets)}, {dets - true:4d} ")
+        print(line)
+    print("lowest confidence of a true detection: " + ", ".join(
+        f"{s} {min(v):.3f} (5th percentile {np.quantile(v, 0.05):.3f}, n={len(v)})"
+        for s, v in true_confidence.items() if v))
     fused_near = [e for t in tallies["fused"][:4] for e in t.errors]
     recall_ok = sum(t.found for t in tallies["fused"][:4]) >= 0.95 * max(
         1, sum(t.balls for t in tallies["fused"][:4]))
