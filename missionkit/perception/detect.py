@@ -222,7 +222,7 @@ class RecordedPerception:
         import open3d as o3d
 
         with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-            points = load_point_cloud(path)
+            points = load_point_cloud(path, self.config.lidar.cloud_frame)
         if self._lidar is None:
             self._lidar = LidarPipeline(self.config.lidar)
         lidar = self._lidar
