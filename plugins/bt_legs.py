@@ -171,6 +171,26 @@ class Goto(ActionBehaviour):
         return Status.SUCCESS if d < self.req.arrive_radius_m else Status.RUNNING
 
 
+class ReturnHome(ActionBehaviour):
+    """Approach the world's home; within the arrive radius: success, then hold on it."""
+
+    def step(self) -> Status:
+        home, nav = self.world.home, self.world.nav
+        if home is None or nav is None:
+            self.request(_STOP)
+            self.feedback_message = "waiting for navigation (no home yet)"
+            return Status.RUNNING
+        radius = self.params.arrive_radius
+        d = math.hypot(home[0] - nav.x_m, home[1] - nav.y_m)
+        if d < radius:
+            self.request(HoldPosition(home[0], home[1], radius))
+            self.feedback_message = "home: holding"
+            return Status.SUCCESS
+        self.request(ApproachPoint(home[0], home[1], self.param_or_default("speed"), radius))
+        self.feedback_message = f"{d:.1f} m to home"
+        return Status.RUNNING
+
+
 class StopBehaviour(ActionBehaviour):
     def step(self) -> Status:
         self.request(_STOP)

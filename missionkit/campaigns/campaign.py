@@ -56,6 +56,7 @@ class TrialSpec:
         vessel: Vessel file.
         duration_s: Longest simulated time (None: the mission's limit plus 10 s).
         task: Scorer to use (None: chosen by the mission's name).
+        events: The operator's events ``(t_s, event)``, besides the world's timeline.
     """
 
     trial: int
@@ -65,6 +66,7 @@ class TrialSpec:
     vessel: str
     duration_s: float | None = None
     task: str | None = None
+    events: tuple[tuple[float, str], ...] = ()
 
 
 @dataclass
@@ -143,6 +145,8 @@ def rerun_command(spec: TrialSpec) -> str:
         cmd += f" --vessel {spec.vessel}"
     if spec.duration_s is not None:
         cmd += f" --duration {spec.duration_s:g}"
+    for t_s, event in spec.events:
+        cmd += f" --event {t_s:g}s:{event}"
     cmd += f" --out {folder} && missionkit score {folder}"
     if spec.task is not None:
         cmd += f" --task {spec.task}"
@@ -172,7 +176,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
         registry = _registry()
         mission = load_mission(spec.mission, registry)
         run = run_simulation(mission, spec.world, spec.vessel, spec.seed, spec.duration_s,
-                             registry=registry)
+                             registry=registry, timeline=spec.events)
     except Exception as exc:  # one trial's failure must not end the campaign
         row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
         return TrialResult(row)
@@ -245,6 +249,7 @@ def run_campaign(
     task: str | None = None,
     ray_address: str | None = None,
     on_result: Callable[[TrialResult, int, int], None] | None = None,
+    events: Sequence[tuple[float, str]] = (),
 ) -> CampaignResult:
     """Run ``trials`` seeded trials in parallel and collect their scores.
 
@@ -260,6 +265,8 @@ def run_campaign(
         ray_address: Run on Ray instead of local processes: ``local`` starts a local
             instance, anything else is passed to ``ray.init(address=...)``.
         on_result: Called with ``(result, done, total)`` as each trial finishes.
+        events: The operator's events ``(t_s, event)`` of every trial, besides the
+            world's timeline (``missionkit campaign --event``).
 
     Raises:
         CampaignError: Bad arguments, missing files, the mission or world does not load,
@@ -271,7 +278,7 @@ def run_campaign(
         raise CampaignError(f"jobs must be >= 1, got {jobs}")
     _check_files(mission, world, vessel)
     _preflight(mission, world, vessel)
-    specs = [TrialSpec(k, seed + k, mission, world, vessel, duration_s, task)
+    specs = [TrialSpec(k, seed + k, mission, world, vessel, duration_s, task, tuple(events))
              for k in range(trials)]
     t0 = time.perf_counter()
     results: dict[int, TrialResult] = {}

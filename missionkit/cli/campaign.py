@@ -48,6 +48,9 @@ def register(subparsers: Any) -> None:
                    help="scorer (default: from the mission's name)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="output folder (default: runs/campaign-<mission>-<world>/)")
+    p.add_argument("--event", metavar="T:EVENT", action="append", default=[],
+                   help="an operator event in every trial, e.g. 60s:pause (as for "
+                   "`missionkit sim`; repeatable)")
     p.add_argument("--no-plots", action="store_true", help="table and summary only")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_campaign)
@@ -108,7 +111,13 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     """Handler of ``missionkit campaign``; 0 every trial passed, 1 some did not, 2 error."""
     from missionkit.campaigns.campaign import CampaignError, run_campaign
     from missionkit.campaigns.page import write_campaign
+    from missionkit.mission.timeline import TimelineError, parse_event
 
+    try:
+        events = [parse_event(text).pair() for text in args.event]
+    except TimelineError as exc:
+        print(f"missionkit campaign: --event {exc}", file=sys.stderr)
+        return 2
     world = args.world or default_world()
     name = f"campaign-{Path(args.mission).stem}-{Path(world).stem}"
     out = Path(args.out) if args.out else Path("runs") / name
@@ -124,7 +133,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         result = run_campaign(
             mission, world, args.trials, vessel=args.vessel, seed=args.seed,
             jobs=args.jobs, duration_s=args.duration, task=args.task, ray_address=args.ray,
-            on_result=bar.update,
+            on_result=bar.update, events=events,
         )  # fmt: skip
     except CampaignError as exc:
         print(f"missionkit campaign: {exc}", file=sys.stderr)

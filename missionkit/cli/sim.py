@@ -45,6 +45,10 @@ def register(subparsers: Any) -> None:
                    help="run folder (default: runs/<mission>-<seed>/)")
     p.add_argument("--duration", metavar="S", type=float, default=None,
                    help="stop after S simulated seconds (default: the mission's time limit)")
+    p.add_argument("--event", metavar="T:EVENT", action="append", default=[],
+                   help="an operator event at a time, e.g. 60s:pause, 90s:resume, "
+                   "2min:return (start, abort, pause, resume, return; repeatable; "
+                   "added to the world's timeline)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--no-mcap", action="store_true",
                    help="skip the MCAP log run.mcap (Foxglove; `missionkit replay` reads it; "
@@ -132,10 +136,16 @@ def cmd_sim(args: argparse.Namespace) -> int:
     import importlib.util
 
     from missionkit.engine.trace import StateChange
+    from missionkit.mission.timeline import TimelineError, parse_event
     from missionkit.simrun.folder import MCAP_FILE, write_run_folder
     from missionkit.simrun.run import SimRun, run_simulation
     from missionkit.simrun.setup import SimRunError
 
+    try:
+        events = [parse_event(text).pair() for text in args.event]
+    except TimelineError as exc:
+        print(f"missionkit sim: --event {exc}", file=sys.stderr)
+        return 2
     out = sys.stdout
     progress = _Progress(out, args.quiet)
     world = args.world or default_world()
@@ -172,6 +182,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
             on_progress=progress.bar,
             progress_every_s=5.0 if progress.tty else 30.0,
             recorder=recorder,
+            timeline=events,
         )
     except (SimRunError, OSError) as exc:
         progress.done()
@@ -198,6 +209,8 @@ def cmd_sim(args: argparse.Namespace) -> int:
         return 1
     s = run.summary()
     outcome = "completed" if run.completed else f"not completed (final state {run.final_state})"
+    if run.returned_home:
+        outcome += ", returned home on the operator's return"
     if run.halted_reason:
         outcome += f", halted: {run.halted_reason}"
 

@@ -26,6 +26,7 @@ trace.
 from __future__ import annotations
 
 import itertools
+import math
 import weakref
 from collections import deque
 from collections.abc import Callable
@@ -38,7 +39,7 @@ from py_trees.common import Access, Status
 from transitions.extensions import HierarchicalMachine
 from transitions.extensions.nesting import NestedState
 
-from missionkit.guidance.requests import GuidanceRequest, HoldPosition, Stop
+from missionkit.guidance.requests import ApproachPoint, GuidanceRequest, HoldPosition, Stop
 from missionkit.mission.actions import iter_plugins
 from missionkit.mission.declarations import (
     ApproachesTargets,
@@ -55,6 +56,8 @@ from .tree import EngineError, SpecSource, build_tree, with_entry
 from .world import WorldModel
 
 _STOP = Stop()
+#: Home is reached within this of it (the `return` event), and held there.
+HOME_RADIUS_M = 3.0
 #: Declarations whose colour is the ball a state works on (``d_ball``'s target).
 TARGET_KINDS = (ApproachesTargets, CirclesTargets, PassesObject, PassesGate)
 _ids = itertools.count(1)
@@ -114,6 +117,8 @@ class Engine:
         self.faults: list[Fault] = []
         self.events: deque[str] = deque()
         self.paused = False
+        #: The operator's `return` with no transition for it: going home, then holding.
+        self.returning = False
         self.finished = False
         self.halted_reason = ""
         self._pending_swap: Mission | None = None
@@ -259,9 +264,12 @@ class Engine:
             nav = self.world.nav
             self._pause_point = HoldPosition(nav.x_m, nav.y_m, 3.0) if nav is not None else None
             self.trace.append(TraceEntry(t_s, "pause", before))
-        elif event == "resume" and self.paused:
-            self.paused = False
+        elif event == "resume" and (self.paused or self.returning):
+            self.paused = self.returning = False
             self.trace.append(TraceEntry(t_s, "resume", before))
+        elif event == "return" and self.world.home is not None:
+            self.returning, self.paused = True, False
+            self.trace.append(TraceEntry(t_s, "return", before, "going home"))
         elif event in ("abort", "time_limit", "geofence"):
             self._halt(t_s, f"{event} with no transition declared for it: thrusters stopped")
         else:
@@ -348,7 +356,7 @@ class Engine:
             tree.stop(Status.INVALID)
         self.world.plans.clear()
         self.world.active_plan = self.world.last_plan = None
-        self.finished = self.paused = False
+        self.finished = self.paused = self.returning = False
         self._limits_sent.clear()
         self._load(mission)
         self.trace.append(TraceEntry(t_s, "swap", self.state, f"{old} -> {mission.name}"))
@@ -372,6 +380,8 @@ class Engine:
             return TickResult(t_s, self.state, _STOP, fired)
         if self.paused:
             return TickResult(t_s, self.state, self._pause_point or _STOP, fired)
+        if self.returning:
+            return TickResult(t_s, self.state, self._way_home(), fired)
         if fired is None:
             for t, evaluate in self.candidates[self.state]:
                 if evaluate(w):
@@ -391,6 +401,22 @@ class Engine:
                 self._halt(t_s, f"plugin `{fault.plugin}` raised in state `{fault.state}`")
             return TickResult(t_s, self.state, _STOP, fired, fault)
         return TickResult(t_s, self.state, request, fired)
+
+    def _way_home(self) -> GuidanceRequest:
+        """Approach home at the mission's speed, hold there once within 3 m."""
+        home, nav = self.world.home, self.world.nav
+        if home is None:
+            return _STOP
+        if nav is not None and math.hypot(nav.x_m - home[0], nav.y_m - home[1]) < HOME_RADIUS_M:
+            return HoldPosition(home[0], home[1], HOME_RADIUS_M)
+        return ApproachPoint(home[0], home[1], self.mission.guidance.speed, HOME_RADIUS_M)
+
+    @property
+    def home_reached(self) -> bool:
+        """Returning, and within :data:`HOME_RADIUS_M` of home."""
+        home, nav = self.world.home, self.world.nav
+        return bool(self.returning and home is not None and nav is not None and math.hypot(
+            nav.x_m - home[0], nav.y_m - home[1]) < HOME_RADIUS_M)
 
     def _tick_tree(self) -> GuidanceRequest:
         tree = self.trees.get(self.state)

@@ -40,7 +40,7 @@ class TraceEntry:
     """One thing that happened, for the run's trace.
 
     ``kind`` is one of enter, exit, transition, event, ignored, fault, pause,
-    resume, halt, swap, refused.
+    resume, return, halt, swap, refused.
     """
 
     t_s: float

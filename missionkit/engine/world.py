@@ -149,6 +149,9 @@ class WorldModel:
         self.desired_heading_rad: float | None = None
         self.state_entered_t_s = 0.0
         self.mission_started_t_s: float | None = None
+        #: Home (x_m, y_m): where the boat had its first solution, until the operator
+        #: sets another (DO_SET_HOME); where the `return` event and `return_home` go.
+        self.home: tuple[float, float] | None = None
         self.action_status = "running"
         #: Where the boat has been: a point each :data:`TRAIL_STEP_M` moved (what a
         #: sweep has covered, whichever state the boat was in).
@@ -158,6 +161,8 @@ class WorldModel:
 
     def update_nav(self, nav: NavState) -> None:
         self.nav = nav
+        if self.home is None:
+            self.home = (nav.x_m, nav.y_m)
         trail = self.trail
         if not trail or abs(nav.x_m - trail[-1][0]) + abs(nav.y_m - trail[-1][1]) >= TRAIL_STEP_M:
             trail.append((nav.x_m, nav.y_m))

@@ -162,7 +162,11 @@ EVENTS: dict[str, str] = {
     "start": "the ground station's start command (MAV_CMD_MISSION_START)",
     "abort": "the ground station's abort command",
     "pause": "the ground station's pause command (MAV_CMD_DO_PAUSE_CONTINUE 0)",
-    "resume": "the ground station's resume command (MAV_CMD_DO_PAUSE_CONTINUE 1)",
+    "resume": "the ground station's resume command (MAV_CMD_DO_PAUSE_CONTINUE 1); also "
+              "ends a `return` the mission had no transition for",
+    "return": "the ground station's return (MAV_CMD_NAV_RETURN_TO_LAUNCH, mode RTL); with "
+              "no transition for it the boat goes home (where it had its first fix, or "
+              "where the operator set it) and holds there",
     "time_limit": "the mission's `limits.time` has run out",
     "geofence": "the boat has left the mission's `limits.geofence`",
     "fault": "an action plugin raised, or a sensor went stale",

@@ -28,8 +28,9 @@ def handle_command(rt: Any, cmd: GcsCommand) -> None:
         rt.armed = True
     elif name == "disarm":
         rt.armed = False
-    elif name == "rtl":
-        rt._failsafe_action("return", "return to launch")
+    elif name == "rtl":  # the mission's `on: return`, else home and hold (the engine's)
+        rt.control.clear_override()
+        rt.control.send("return")
     elif name == "resume":
         rt.control.clear_override()
         rt.control.send("resume")
@@ -46,6 +47,8 @@ def handle_command(rt: Any, cmd: GcsCommand) -> None:
             rt._home = rt.frame.to_local(*cmd.position)
         elif nav is not None:
             rt._home = (nav.x_m, nav.y_m)
+        if rt._home is not None:  # where `return` goes
+            rt.engine.world.home = rt._home
         rt._say("home set", "info")
     elif name == "manual":  # mode MANUAL: missionkit lets go of the thrusters
         rt._send(rt.control.zero)

@@ -37,7 +37,7 @@ def mode_of(armed: bool, let_go: bool, overriding: str, engine: Any) -> str:
     RTL (a return override), HOLD (another override, paused, not started, done), AUTO."""
     if not armed or let_go:
         return "MANUAL"
-    if overriding.endswith("return"):
+    if overriding.endswith("return") or engine.returning:
         return "RTL"
     if overriding or engine.paused or engine.finished or (
             engine.world.mission_started_t_s is None):

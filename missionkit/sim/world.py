@@ -13,6 +13,9 @@ A world never holds the course (that is the mission's). Format::
     objects:                  # balls in the local frame (north x_m, east y_m)
       - {id: 1, colour: yellow, x_m: 55, y_m: -18, size_m: 0.5, role: target}
     layout: {generator: task3, ...}  # seeded random objects (sim/layout.py), added to objects
+    timeline:                 # the operator's events (missionkit.mission.timeline)
+      - {at: 60 s, send: pause}
+      - {at: 90 s, send: resume}
 
 Each section is merged field by field over the base sea state (or over the defaults,
 which are calm). Unknown keys, wrong types and out-of-range values are all reported,
@@ -26,6 +29,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from missionkit.mission.timeline import OperatorEvent
 from missionkit.sim.perception.config import PerceptionSim
 from missionkit.sim.seastate import SEA_STATES, SeaState
 from missionkit.sim.yamlpos import format_validation_error, read_yaml
@@ -73,6 +77,7 @@ class World(SeaState):
         perception: How the simulated boat perceives the objects.
         layout: Settings of a seeded random layout (``generator`` plus its fields),
             whose objects are added to ``objects`` for each seed; None for none.
+        timeline: The operator's events at their times (a scripted ground station).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -82,6 +87,7 @@ class World(SeaState):
     objects: tuple[WorldObject, ...] = ()
     perception: PerceptionSim = PerceptionSim()
     layout: dict[str, Any] | None = None
+    timeline: tuple[OperatorEvent, ...] = ()
 
     def numbered_objects(self) -> tuple[WorldObject, ...]:
         """The objects with every missing ``id`` filled in (1, 2, ... in file order)."""

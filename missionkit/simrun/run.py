@@ -54,6 +54,7 @@ from missionkit.sim.world import World, WorldError, WorldObject
 from missionkit.simrun.metrics import TrackScores, score_track, true_cross_track
 from missionkit.simrun.setup import (
     SimRunError,
+    default_duration,
     load_mission,
     load_vessel_file,
     load_world_file,
@@ -74,8 +75,8 @@ __all__ = [
 DETECTION_RANGE_M = 25.0
 #: Guard events listed in ``summary.json`` (all are counted).
 GUARD_EVENTS_LISTED = 200
-#: A run without a mission time limit or --duration stops after this much time.
-DEFAULT_MAX_DURATION_S = 3600.0
+#: A run the operator sent home ends once the boat has held home this long.
+HOME_SETTLE_S = 5.0
 _NAN = math.nan
 #: What a run's timeline does at its time: an event for the mission, or a function of
 #: the control step.
@@ -154,6 +155,8 @@ class SimRun:
             limited, went round, escaped, could not keep clear) and ``ticks`` by mode.
         coverage: For each sweep the mission declares (its states, joined by ``+``), the
             share of its area that came within footprint/2 of the true track.
+        returned_home: The operator's ``return`` (with no transition for it) took the
+            boat home and the run ended there.
     """
 
     mission: str
@@ -179,6 +182,7 @@ class SimRun:
     guard_events: list[GuardEvent] = field(default_factory=list)
     guard_ticks: dict[str, int] = field(default_factory=dict)
     coverage: dict[str, float] = field(default_factory=dict)
+    returned_home: bool = False
 
     @property
     def realtime_factor(self) -> float:
@@ -196,6 +200,7 @@ class SimRun:
             "completed": self.completed,
             "final_state": self.final_state,
             "halted_reason": self.halted_reason,
+            "returned_home": self.returned_home,
             "duration_s": round(self.duration_s, 3),
             "mean_cross_track_m": _json_float(s.mean_cross_track_m if s else _NAN),
             "straight_p95_m": _json_float(s.straight_p95_m if s else _NAN),
@@ -242,8 +247,9 @@ def run_simulation(
         world: A world file or a loaded world.
         vessel: A vessel file or loaded parameters.
         seed: Seed of the sea and the INS.
-        duration_s: Longest simulated time; default the mission's time limit plus 10 s
-            (one hour without a limit).
+        duration_s: Longest simulated time; default :func:`default_duration` (the
+            time limit plus 10 s, and time to come home after the limit or a
+            ``return``; one hour without a limit).
         registry: Plugin registry (discovered if None).
         on_transition: Called at each state change.
         on_progress: Called with ``(t_s, max_duration_s)`` every ``progress_every_s``.
@@ -251,10 +257,11 @@ def run_simulation(
         autopilot_overrides: :class:`AutopilotConfig` fields set on top of the
             mission's guidance (for tuning experiments).
         recorder: Sees every tick (:class:`TickRecord`), e.g. the MCAP log writer.
-        timeline: ``(t_s, action)`` pairs done just before the control step at ``t_s``:
-            an event name for the mission (``pause``, ``resume``, ``abort``, ...) or a
-            function of the :class:`~missionkit.control.ControlStep` (a live retune,
-            an override).
+        timeline: ``(t_s, action)`` pairs done just before the control step at ``t_s``,
+            besides the world's own ``timeline`` (an operator event of
+            :data:`~missionkit.mission.timeline.OPERATOR_EVENTS`, or another event
+            name for the mission) or a function of the
+            :class:`~missionkit.control.ControlStep` (a live retune, an override).
 
     Returns:
         The :class:`SimRun`.
@@ -271,9 +278,11 @@ def run_simulation(
     m = mission if isinstance(mission, Mission) else load_mission(mission, registry)
     w = load_world_file(world)
     v = load_vessel_file(vessel)
+    # the world's operator events with the caller's, in time order (the start at 0 s is
+    # the run's own)
+    events = sorted([*(e.pair() for e in w.timeline), *timeline], key=lambda e: e[0])
     if duration_s is None:
-        limit = m.limits.time
-        duration_s = limit + 10.0 if limit is not None else DEFAULT_MAX_DURATION_S
+        duration_s = default_duration(m, [(t, a) for t, a in events if isinstance(a, str)])
     try:
         objects = resolve_objects(w, m, seed)
     except WorldError as exc:
@@ -304,7 +313,7 @@ def run_simulation(
         recorder.begin(run, m)
     try:
         _loop(control, sim, perception, run, n_ticks, on_transition, on_progress,
-              progress_every_s, duration_s, recorder, sorted(timeline, key=lambda e: e[0]))
+              progress_every_s, duration_s, recorder, events)
     except (GuidanceError, SimulationError) as exc:
         t = log.column("t_s")[-1] if log.n else 0.0
         raise SimRunError(
@@ -339,6 +348,7 @@ def _loop(
     last_request: object = None
     path_id = -1
     progress_every = max(1, round(progress_every_s / CONTROL_DT_S))
+    home_s: float | None = None  # since when the boat has been home after a `return`
     control.send("start")
     wall0 = time.perf_counter()
     t = 0.0
@@ -421,6 +431,13 @@ def _loop(
             on_progress(t, duration_s)
         if engine.finished and (engine.halted_reason or engine.mission.states[engine.state].final):
             break
+        if engine.home_reached and not timeline:  # the operator's return is done
+            home_s = home_s if home_s is not None else t
+            if t - home_s >= HOME_SETTLE_S:
+                run.returned_home = True
+                break
+        else:
+            home_s = None
         if k < n_ticks:
             sim.advance(CONTROL_DT_S)
     run.wall_s = time.perf_counter() - wall0

@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -31,6 +30,7 @@ from missionkit.mission.diagnostics import Diagnostic, Report, closest, did_you_
 from missionkit.mission.loader import SourceMap, parse_yaml, read_text
 from missionkit.mission.model import Mission, plugin_leaves
 from missionkit.mission.structure import validate_model
+from missionkit.mission.timeline import OperatorEvent
 from missionkit.mission.types import Angle, Colour, Duration, Length
 
 from .runner import Trace
@@ -47,9 +47,8 @@ class StartSpec(_Spec):
     heading: Angle = 0.0
 
 
-class EventSpec(_Spec):
-    at: Duration = Field(ge=0)
-    send: Literal["start", "abort", "pause", "resume"]
+#: A scenario's ``events:`` are the operator's timeline, as a world's ``timeline:``.
+EventSpec = OperatorEvent
 
 
 class ObjectSpec(_Spec):

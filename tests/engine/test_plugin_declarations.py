@@ -93,6 +93,7 @@ GOLDEN: list[tuple[str, list[Declaration]]] = [
     ("{goto: {target: {x: 10, y: 5}}}", []),
     ("hold", [HoldsStation(None, 3.0)]),
     ("stop", []),
+    ("return_home", []),
     ("turn_in_place", []),
 ]
 

@@ -667,8 +667,8 @@ def test_ground_station_modes_hold_auto_rtl_manual(rig: dict[str, Any]) -> None:
     assert runtime.engine.paused
     mode("AUTO")
     assert not runtime.engine.paused
-    mode("RTL")
-    assert type(runtime._override).__name__ == "ApproachPoint"
+    mode("RTL")  # the mission has no `on: return`: the engine goes home
+    assert runtime.engine.returning and runtime.control.overriding == ""
     mode("MANUAL", message=True)
     assert wait_until(lambda: emu.thrusters == (0.0, 0.0), 2.0)  # missionkit let go
     sent = runtime.commands_sent

@@ -12,6 +12,9 @@ import pytest
 from missionkit.engine.registry import Registry
 from missionkit.testing.contract import ContractError, check_plugin_contract, run_plugin_contract
 
+#: The plugins missionkit ships (entry points into missionkit_plugins).
+BUILT_IN = [n for n, ep in Registry.discover().found.items()
+            if ep.value.startswith("missionkit_plugins.")]
 BROKEN = '''\
 from py_trees.common import Status
 
@@ -61,7 +64,8 @@ def test_a_plugin_that_keeps_the_contract_passes() -> None:
 def test_every_plugin_is_checked_without_a_name() -> None:
     out = missionkit("plugins", "--check", "--builtin")
     assert out.returncode == 0, out.stdout + out.stderr
-    assert out.stdout.splitlines()[-1] == "11 of 11 plugins keep the contract"
+    n = len(BUILT_IN)
+    assert out.stdout.splitlines()[-1] == f"{n} of {n} plugins keep the contract"
 
 
 def test_a_broken_plugin_fails_with_the_reason(broken_plugin_env: dict[str, str]) -> None:
@@ -83,7 +87,9 @@ def test_a_broken_plugin_fails_with_the_reason(broken_plugin_env: dict[str, str]
     ]
     out = missionkit("plugins", "--check", env=broken_plugin_env)
     assert out.returncode == 1
-    assert out.stdout.splitlines()[-1] == "11 of 12 plugins keep the contract; broken: silent"
+    n = len(BUILT_IN)
+    assert out.stdout.splitlines()[-1] == (
+        f"{n} of {n + 1} plugins keep the contract; broken: silent")
 
 
 def test_a_misspelled_name_gets_a_suggestion() -> None:
