@@ -209,6 +209,11 @@ def cmd_sim(args: argparse.Namespace) -> int:
         return 1
     s = run.summary()
     outcome = "completed" if run.completed else f"not completed (final state {run.final_state})"
+    limit = next((t for t in run.transitions if t.trigger in ("time_limit", "geofence", "abort")),
+                 None)
+    if not run.completed and limit is not None:  # a way home after the limit is not a pass
+        outcome = (f"not completed ({limit.trigger} at {limit.t_s:.1f} s, then "
+                   f"{limit.dest}; final state {run.final_state})")
     if run.returned_home:
         outcome += ", returned home on the operator's return"
     if run.halted_reason:
