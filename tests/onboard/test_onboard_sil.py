@@ -712,8 +712,10 @@ def test_home_position_asked_and_set(rig: dict[str, Any]) -> None:
     assert abs(moved.longitude / 1e7 - lon) < 1e-5  # COMMAND_LONG params are float32
     ack = gcs.command(mavutil.mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
     assert ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED
-    assert wait_until(lambda: type(runtime._override).__name__ == "ApproachPoint", 2.0)
-    target = runtime._override
+    # the mission has no `on: return`: the engine goes to the home the operator set
+    assert wait_until(lambda: runtime.engine.returning, 2.0)
+    target = runtime.engine._way_home()
+    assert type(target).__name__ == "ApproachPoint"
     assert math.hypot(target.x_m - 5.0, target.y_m + 4.0) < 1.0  # float32 lat/lon
 
 
