@@ -355,16 +355,22 @@ class OnboardMcapSink:
 
     def sync(self) -> None:
         """Finish the open chunk, write it out and fsync the file, so a kill or a power
-        cut loses nothing written before (the file then lacks only its footer)."""
-        def write() -> None:
-            self._writer.flush()
+        cut loses nothing written before (the file then lacks only its footer). The
+        fsync runs outside the writer's lock: a slow disk holds up no record meanwhile."""
+        self._guard("sync", lambda: self._writer.flush())
+
+        def fsync() -> None:
             fd = os.open(self.path, os.O_RDONLY)
             try:
                 os.fsync(fd)
             finally:
                 os.close(fd)
 
-        self._guard("sync", write)
+        try:
+            fsync()
+        except OSError as exc:
+            self.errors += 1
+            self.last_error = f"sync: {type(exc).__name__}: {exc}"
 
     def close(self) -> None:
         """Finish the file (idempotent)."""

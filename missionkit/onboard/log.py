@@ -11,7 +11,9 @@ control step as ``missionkit replay`` reads it (:mod:`missionkit.logs.onboard`, 
 stop, so the log is kept on disk as it goes: every :data:`SYNC_S` a background thread
 writes out what is buffered and fsyncs it (the JSONL lines, and the MCAP's open chunk,
 finished early), and a state change, a text to the ground station (faults, failsafes)
-or a link going up or down is written and fsynced at once (:data:`DURABLE_KINDS`).
+or a link going up or down is handed to the OS at once and fsynced by that thread
+within milliseconds (:data:`DURABLE_KINDS`). The fsyncs run outside the log's lock,
+on that thread only: a slow card never holds up the control step.
 After a SIGKILL or a power cut the JSONL log is complete to within :data:`SYNC_S` and
 the MCAP to its last finished chunk (no footer: ``missionkit replay`` and
 :func:`~missionkit.logs.read.read_run` read such a file to its last whole record;
@@ -78,6 +80,7 @@ class RunLog:
         self._control: dict[str, Any] = {}
         self._deferred: deque[tuple[str, float, Any]] = deque()
         self._closed = threading.Event()
+        self._sync_now = threading.Event()  # a durable record: sync at once
         self._syncer = threading.Thread(target=self._sync_loop, args=(sync_s,),
                                         name="runlog-sync", daemon=True)
         self._syncer.start()
@@ -133,8 +136,11 @@ class RunLog:
         if kind == "transition":
             self.run_folder.transition(t_s, str(data.get("source", "")),
                                        str(data.get("state", "")), str(data.get("trigger", "")))
-        if kind in DURABLE_KINDS:
-            self.sync()
+        if kind in DURABLE_KINDS:  # to the OS now; the sync thread fsyncs it at once
+            with self._lock:
+                if not self._fh.closed:
+                    self._fh.flush()
+            self._sync_now.set()
 
     def defer(self, kind: str, t_s: float, item: Any) -> None:
         """Keep a record of a link's thread for :meth:`write_deferred` (``nav``: a
@@ -175,12 +181,15 @@ class RunLog:
         """Write out what is buffered and fsync it: the JSONL lines, and the MCAP's open
         chunk (finished early). Never raises: a disk that fails is logged once a minute."""
         try:
-            with self._lock:
+            fd = None
+            with self._lock:  # the writes under the lock, the fsyncs outside it
                 if self._dirty and not self._fh.closed:
                     self._fh.flush()
-                    os.fsync(self._fh.fileno())
+                    fd = self._fh.fileno()
                     self._dirty = False
                 self.run_folder.flush()
+            if fd is not None:
+                os.fsync(fd)
             if self.mcap is not None:
                 self.mcap.sync()
             self.syncs += 1
@@ -188,13 +197,18 @@ class RunLog:
             _LOG.warning("run log: cannot write out: %s", exc)
 
     def _sync_loop(self, period_s: float) -> None:
-        while not self._closed.wait(period_s):
+        while not self._closed.is_set():
+            self._sync_now.wait(period_s)
+            self._sync_now.clear()
+            if self._closed.is_set():
+                break
             self.sync()
 
     def close(self, engine: Any = None, victory_radius_m: float = float("nan")) -> None:
         """Write out and close everything; with the ``engine``, the run folder's summary
         (completed, final state) and scene (the plans flown, the balls tracked)."""
         self._closed.set()
+        self._sync_now.set()
         if self._syncer is not threading.current_thread():
             self._syncer.join(2.0)
         self.write_deferred()
