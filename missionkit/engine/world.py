@@ -405,8 +405,10 @@ class WorldModel:
             # The tracker now calls the target another colour (a black ball a few
             # frames took for yellow): it is gone as a target of this colour.
             return math.inf
+        # a target whose track has lost its colour (only the lidar sees it now) is still
+        # the target: its lost time counts on, rather than NaN that never fires
         if self.target_id is not None and (
-            t is None or t.colour == colour
+            t is None or t.colour in (colour, None)
         ) and not math.isnan(self.target_last_detection_t_s):
             if t is not None and self.status_of(t) in DONE_STATUSES:
                 # The target turned out to be a ball already done (its track moved onto

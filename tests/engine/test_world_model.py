@@ -72,9 +72,12 @@ def test_a_target_the_tracker_now_calls_another_colour_is_lost_at_once() -> None
     assert w.lost("yellow") == 0.0
     w.update_tracks([TrackedObject(4, "black", 8.0, 0.0, last_detection_t_s=10.0)])
     assert w.lost("yellow") == math.inf
-    # a track without a colour yet is not a change of mind
+    # a track without a colour (any more) is not a change of mind: still the target,
+    # its lost time counts on from its last detection (it was NaN, so `lost` never fired)
     w.update_tracks([TrackedObject(4, None, 8.0, 0.0, last_detection_t_s=10.0)])
-    assert not math.isinf(w.lost("yellow"))
+    assert w.lost("yellow") == 0.0
+    w.t_s = 13.0
+    assert w.lost("yellow") == 3.0
 
 
 def test_the_target_under_a_new_track_id_is_still_the_target() -> None:
