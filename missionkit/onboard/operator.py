@@ -43,12 +43,10 @@ def handle_command(rt: Any, cmd: GcsCommand) -> None:
         rt.control.send("resume" if started else "start")
     elif name == "set_home":  # DO_SET_HOME: the position given, or here
         nav = rt._nav
-        if cmd.position is not None:
-            rt._home = rt.frame.to_local(*cmd.position)
+        if cmd.position is not None:  # where `return` and the failsafes go
+            rt.engine.world.home = rt.frame.to_local(*cmd.position)
         elif nav is not None:
-            rt._home = (nav.x_m, nav.y_m)
-        if rt._home is not None:  # where `return` goes
-            rt.engine.world.home = rt._home
+            rt.engine.world.home = (nav.x_m, nav.y_m)
         rt._say("home set", "info")
     elif name == "manual":  # mode MANUAL: missionkit lets go of the thrusters
         rt._send(rt.control.zero)

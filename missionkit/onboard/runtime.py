@@ -113,7 +113,6 @@ class OnboardRuntime:
         self._lock = threading.Lock()
         self._last_t: float | None = None
         self._failsafe = ""
-        self._home: tuple[float, float] | None = None
         self._operator = False
         self._reached_sent: set[int] = set()
         self.commands_sent = 0
@@ -344,8 +343,9 @@ class OnboardRuntime:
             self._send(self.control.zero)
             return
         self._set_failsafe("")
-        if self._home is None:
-            self._home = (nav.x_m, nav.y_m)
+        world = self.engine.world  # home: the first fix's place, one owner for all
+        if world.home is None:
+            world.home = (nav.x_m, nav.y_m)
         t = now - self.t0
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
@@ -385,7 +385,8 @@ class OnboardRuntime:
         if action == "hold" and nav is not None:
             self.control.override(HoldPosition(nav.x_m, nav.y_m, 3.0), f"{reason}: hold")
         elif action == "return":
-            home = (0.0, 0.0) if self.config.failsafe.return_to == "origin" else self._home
+            home = ((0.0, 0.0) if self.config.failsafe.return_to == "origin"
+                    else self.engine.world.home)
             if home is not None:
                 cruise = self.control.tuning.cruise_mps
                 self.control.override(ApproachPoint(home[0], home[1], cruise, 3.0),

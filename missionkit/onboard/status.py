@@ -77,7 +77,8 @@ def vehicle_status(rt: Any, nav: NavState, result: StepResult,
     out = result.output
     lat, lon = rt.frame.to_geodetic(nav.x_m, nav.y_m)
     fix = rt._fix
-    home = rt.frame.to_geodetic(*rt._home) if rt._home is not None else None
+    at = rt.engine.world.home
+    home = rt.frame.to_geodetic(*at) if at is not None else None
     xtrack = out.cross_track_m if out is not None else None
     desired = out.desired_rad if out is not None else None
     return VehicleStatus(

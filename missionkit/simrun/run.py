@@ -276,8 +276,13 @@ def run_simulation(
         raise SimRunError(f"run_simulation: duration_s must be finite and > 0, got {duration_s}")
     registry = registry or Registry.discover()
     m = mission if isinstance(mission, Mission) else load_mission(mission, registry)
-    w = load_world_file(world)
-    v = load_vessel_file(vessel)
+    # each file once, where it is read from (a shipped one's path): loaded, and kept in
+    # run.files for a re-run or replay
+    files = {key: shipped_or_given(given, key, flag) for key, given, flag in (
+        ("mission", mission, None), ("world", world, "--world"), ("vessel", vessel, "--vessel"))
+        if isinstance(given, (str, Path))}
+    w = load_world_file(world if isinstance(world, World) else files["world"])
+    v = load_vessel_file(vessel if isinstance(vessel, VesselParams) else files["vessel"])
     # the world's operator events with the caller's, in time order (the start at 0 s is
     # the run's own)
     events = sorted([*(e.pair() for e in w.timeline), *timeline], key=lambda e: e[0])
@@ -287,8 +292,7 @@ def run_simulation(
         objects = resolve_objects(w, m, seed)
     except WorldError as exc:
         raise SimRunError(str(exc)) from None
-    vessel_path = (None if isinstance(vessel, VesselParams)
-                   else str(shipped_or_given(vessel, "vessel")))
+    vessel_path = str(files["vessel"]) if "vessel" in files else None
     try:
         perception = make_perception(w, objects, v, vessel_path, seed)
     except SimPerceptionError as exc:
@@ -306,9 +310,7 @@ def run_simulation(
     run = SimRun(m.name, w.name, v.name, seed, log, objects=objects,
                  perception=w.perception.mode, hull_length_m=v.length_m,
                  hull_beam_m=v.beam_m)
-    for key, given in (("mission", mission), ("world", world), ("vessel", vessel)):
-        if isinstance(given, (str, Path)):  # where it was read: a shipped one's path
-            run.files[key] = str(shipped_or_given(given, key))
+    run.files.update({key: str(path) for key, path in files.items()})
     if recorder is not None:
         recorder.begin(run, m)
     try:

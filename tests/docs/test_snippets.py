@@ -32,6 +32,8 @@ import yaml
 
 from missionkit.engine.registry import Registry
 from missionkit.mission.validate import validate_text
+from missionkit.sim.world import World
+from missionkit.testing.scenario_file import ScenarioSpec
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
@@ -39,10 +41,8 @@ FENCE = re.compile(r"^```([\w-]*)[ \t]*([\w -]*)\n(.*?)^```[ \t]*$", re.MULTILIN
 YAML_MARKS = {"mission", "action", "scenario", "vessel", "world", "lowlevel", "fragment", "wrong"}
 PYTHON_MARKS = {"plugin", "fragment"}
 
-SCENARIO_KEYS = {"mission", "description", "duration", "seed", "start", "events", "objects",
-                 "faults", "expect"}
-WORLD_KEYS = {"name", "sea_state", "description", "current", "wind", "waves", "ins", "objects",
-              "layout", "perception", "seed"}
+SCENARIO_KEYS = set(ScenarioSpec.model_fields)
+WORLD_KEYS = set(World.model_fields) | {"seed"}
 VESSEL_PERCEPTION = {"camera", "colours", "vision", "lidar", "tracker", "radar", "fusion"}
 SKELETON = """\
 version: 1
