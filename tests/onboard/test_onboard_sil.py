@@ -568,14 +568,19 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
     """Power loss is the usual way a boat's run ends badly: `missionkit run`, armed and
     under way on the SIL, is SIGKILLed; its JSONL log holds records up to less than a
     second before the kill, and its MCAP (no footer) reads back to its last chunk."""
+    import json
+
     from missionkit.logs.read import read_run
 
     with cli_run(tmp_path) as (proc, gcs):
         arm_and_start(gcs)
         # under way for a few seconds (the boat moves: GLOBAL_POSITION_INT speed > 0.3 m/s)
         gcs.wait("GLOBAL_POSITION_INT", lambda m: math.hypot(m.vx, m.vy) > 30, timeout_s=10.0)
-        end = time.monotonic() + 2.5
-        while time.monotonic() < end:
+        # and at least 3.5 s into the run (it can be under way 0.4 s after the start)
+        logs = list((tmp_path / "runs").glob("*/log.jsonl"))
+        started = json.loads(logs[0].read_text().splitlines()[0])["wall_clock_s"]
+        end = max(time.time() + 2.5, started + 3.5)
+        while time.time() < end:
             gcs.beat()
             time.sleep(0.05)
         killed_at = time.time()
@@ -583,8 +588,6 @@ def test_a_sigkilled_run_leaves_its_log_complete_to_the_last_second(tmp_path: Pa
         proc.wait(timeout=10)
     (folder,) = (tmp_path / "runs").iterdir()
     lines = (folder / "log.jsonl").read_text().splitlines()
-    import json
-
     records = [json.loads(x) for x in lines if x.strip()]
     start = records[0]
     assert start["kind"] == "start" and start["mission"] == "sil_short"
