@@ -71,6 +71,7 @@ MISSIONS: tuple[Entry, ...] = (
     # written after the others, on nobody's tuning: survey, keep-clear, hold, home
     Entry("survey_hold", "zoo_survey_buoys", "generic"),
     Entry("pentagon_survey", "zoo_pentagon_buoys", "generic"),
+    Entry("anchorage_survey", "zoo_anchorage", "generic"),
 )
 
 
